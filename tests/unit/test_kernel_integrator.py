@@ -66,12 +66,12 @@ _rhs_compiled = numba.njit(_rhs)  # params: (omega, rate1, rate2, ...), a tuple 
 
 @numba.njit
 def _point(t, y, params):
-    # the output point: the state's rates as accelerations, unit mass, the rest zero
-    f = np.empty(6)
-    _rhs_compiled(t, y, params, f)
+    # the output point: the state's rates (those of _rhs) as accelerations, unit mass, the
+    # rest zero; allocating nothing, as the engine's step loop requires (kernel.UNCOUNTED)
+    w = params[0]
     z = 0.0
-    return PointState(f[3], f[4], f[5], z, z, z, z, z, z, z, z, z, 1.0, z, z, z, z, z, z, z, z, z, z, z, z,
-                      z, z, z, z)  # fmt: skip
+    return PointState(-w * w * y[0], -params[2] * y[4], -w * w * y[2], z, z, z, z, z, z, z, z, z, 1.0,
+                      z, z, z, z, z, z, z, z, z, z, z, z, z, z, z, z)  # fmt: skip
 
 
 @pytest.fixture(scope="module")

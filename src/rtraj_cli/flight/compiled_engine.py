@@ -218,21 +218,32 @@ def liftoff_time(inputs, motor, mass, mass_rate, mass_time, g, after):
 
 def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record, out):
     """Integrate segment k as solve_ivp(RK45, dense_output, events); see the driver for the contract."""
+    y = y0.copy()
+    f = np.empty(6)
+    _derivative(t0, y, params, f)
+    h_abs = initial_step(t0, y, t_end, out.max_step, f, out.relative_tolerance, out.absolute_tolerance, params)
+    workspace = (f, np.empty((7, 6)), np.empty(6), np.empty(6), np.empty(6), np.empty((6, 4)),
+                 np.empty(len(kinds)))  # fmt: skip
+    t, fired, status, watched, point = integrate(k, t0, y, h_abs, t_end, params, kinds, terminal,
+                                                 constants, record, out, workspace)  # fmt: skip
+    return t, y, fired, status, watched, point
+
+
+def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record, out, workspace):
+    """Integrate segment k from (t0, y) with a first step h_abs [s], y in place; return
+    (t, fired, status, watched, point).
+
+    Allocates nothing and calls nothing that does, so that the kernel compiles it without
+    numba's reference counting (see kernel.UNCOUNTED): the step loop reads the parameters'
+    arrays at every evaluation, and counting the references to them took 40 % of a flight.
+    workspace : the arrays f (6, the derivative at t0), K (7, 6), y_new (6), work (6),
+    stage (6), Q (6, 4), g (events).
+    """
     rtol, atol, max_step, refine = out.relative_tolerance, out.absolute_tolerance, out.max_step, out.refine
     n_events = len(kinds)
     t = t0
-    y = y0.copy()
-    f = np.empty(6)
-    K = np.empty((7, 6))
-    y_new = np.empty(6)
-    work = np.empty(6)
-    stage = np.empty(6)
-    Q = np.empty((6, 4))
-    _derivative(t, y, params, f)
-    nfev = 1
-    h_abs = initial_step(t, y, t_end, max_step, f, rtol, atol, params)
-    nfev += 1
-    g = np.empty(n_events)
+    f, K, y_new, work, stage, Q, g = workspace
+    nfev = 2  # the derivative at t0 and the initial step's
     for e in range(n_events):
         g[e] = event_value(kinds[e], y, constants)
     point = record_point(k, t, y, params, record, out)
@@ -358,4 +369,4 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record, ou
     result = record.segments[k]
     result["steps"] += steps
     result["nfev"] += nfev
-    return t, y, fired, status, watched, point
+    return t, fired, status, watched, point

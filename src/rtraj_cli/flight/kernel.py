@@ -88,10 +88,12 @@ def _rebound(func, namespace: dict):
     return copy
 
 
-def _compile_all(modules, names: Iterable[str], cache=True, inline=(), **bindings) -> dict:
+def _compile_all(modules, names: Iterable[str], cache=True, inline=(), uncounted=(), **bindings) -> dict:
     """Return one namespace of `modules` in which `names` are compiled and call each other compiled.
 
-    inline : the names among them that numba inlines at their call sites.
+    inline : the names among them that numba inlines at their call sites; uncounted : the
+    names compiled without numba's reference counting (functions that allocate nothing and
+    return no array: the arrays they see belong to their callers).
     """
     namespace = {}
     for module in modules:
@@ -100,7 +102,7 @@ def _compile_all(modules, names: Iterable[str], cache=True, inline=(), **binding
     originals = dict(namespace)
     for name in names:
         option = "always" if name in inline else "never"
-        compiled = numba.njit(cache=cache, nogil=True, inline=option)
+        compiled = numba.njit(cache=cache, nogil=True, inline=option, _nrt=name not in uncounted)
         namespace[name] = compiled(_rebound(originals[name], namespace))
     return namespace
 
@@ -169,8 +171,11 @@ def _physics() -> dict:
         _high_altitude_temperature=_compile(atmosphere._high_altitude_temperature),
         _exp_quartic=_compile(atmosphere._exp_quartic),
     )
-    viscosity, sound = _compile(atmosphere.dynamic_viscosity), _compile(atmosphere.speed_of_sound)
-    _offset_air = _compile(atmosphere._offset_air, dynamic_viscosity=viscosity, speed_of_sound=sound)
+    # inlined, down to the force law: the right-hand side needs no viscosity (only the
+    # output points' Reynolds number does), and inlined, the compiler drops its power
+    viscosity = _compile(atmosphere.dynamic_viscosity, inline=True)
+    sound = _compile(atmosphere.speed_of_sound, inline=True)
+    _offset_air = _compile(atmosphere._offset_air, inline=True, dynamic_viscosity=viscosity, speed_of_sound=sound)
     lower = _compile(weather._lower)
     curves = ("pchip_value", "factor_value")
     curve_functions = _compile_all(ENGINE_MODULES, curves, inline=curves)
@@ -181,8 +186,8 @@ def _physics() -> dict:
         local_air=_compile(
             weather.local_air,
             inline=True,
-            air_properties=_compile(_air, _model_state=_model_state, _offset_air=_offset_air),
-            _air=_compile(weather._air, dynamic_viscosity=viscosity, speed_of_sound=sound),
+            air_properties=_compile(_air, inline=True, _model_state=_model_state, _offset_air=_offset_air),
+            _air=_compile(weather._air, inline=True, dynamic_viscosity=viscosity, speed_of_sound=sound),
             _lower=lower,
         ),
         wind_at=_compile(weather.wind_at, inline=True, _lower=lower),
@@ -214,10 +219,13 @@ def _physics() -> dict:
 
 
 ENGINE_FUNCTIONS = ("segment_parameters", "_point_row", "record_point", "rms_norm", "initial_step",
-                    "dense_value", "root_value", "brent", "liftoff_time", "fly_segment")  # fmt: skip
+                    "dense_value", "root_value", "brent", "liftoff_time", "integrate", "fly_segment")  # fmt: skip
 # Called at every output point: inlined, so that the arrays they pass are not reference
 # counted at each call (see _physics)
 INLINED = ("_point_row", "record_point", "dense_value")
+# The step loop, with the force law inlined into it: compiled without reference counting,
+# which took 40 % of a flight there (numba prunes few of the counts across its branches).
+UNCOUNTED = ("integrate",)
 
 
 def _build() -> None:
@@ -229,7 +237,7 @@ def _build() -> None:
     _drop_stale_cache()
     physics = _physics()
     _PHYSICS.update(physics)
-    engine = _compile_all(ENGINE_MODULES, ENGINE_FUNCTIONS, inline=INLINED, **physics)
+    engine = _compile_all(ENGINE_MODULES, ENGINE_FUNCTIONS, inline=INLINED, uncounted=UNCOUNTED, **physics)
     _ENGINE.update(engine)
     _FLY = driver.bind(
         compile=lambda function: numba.njit(cache=True, nogil=True)(function),
@@ -246,15 +254,18 @@ def integrator(derivative, point):
 
     For testing the solver on closed-form problems: derivative(t, y, params, f) writes
     dy/dt into f; point(t, y, params) returns a PointState of the output point (its ax, ay,
-    az and m enter the segment's figures). Both must be numba-compiled, and params must
+    az and m enter the segment's figures). Both must be numba-compiled and allocate
+    nothing (the step loop that calls them counts no references, see UNCOUNTED), and params must
     carry `curves` (a CurveSet: the event roots' search reads it). The returned function
     has `fly_segment`'s signature (rtraj_cli.flight.driver).
     """
     _build()
-    names = ("initial_step", "_point_row", "record_point", "dense_value", "root_value", "brent", "fly_segment")
+    names = ("initial_step", "_point_row", "record_point", "dense_value", "root_value", "brent", "integrate",
+             "fly_segment")  # fmt: skip
     compiled = {name: function for name, function in _ENGINE.items() if name in ENGINE_FUNCTIONS and name not in names}
     bindings = {**_PHYSICS, **compiled, "_derivative": derivative, "_point": point, "_step_point": point}
-    return _compile_all(ENGINE_MODULES, names, cache=False, inline=INLINED, **bindings)["fly_segment"]
+    return _compile_all(ENGINE_MODULES, names, cache=False, inline=INLINED, uncounted=UNCOUNTED,
+                        **bindings)["fly_segment"]  # fmt: skip
 
 
 # --------------------------------------------------------------------------------------
