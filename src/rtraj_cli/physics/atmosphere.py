@@ -248,12 +248,9 @@ def dynamic_viscosity(T: float) -> float:
     T : float
         Air temperature, [K]
     """
-    return (
-        SUTHERLAND_MU_REF
-        * (T / SUTHERLAND_T_REF) ** 1.5
-        * (SUTHERLAND_T_REF + SUTHERLAND_S)
-        / (T + SUTHERLAND_S)
-    )
+    ratio = T / SUTHERLAND_T_REF
+    # ratio^1.5 as ratio * sqrt(ratio), not a power (which costs several times a square root)
+    return SUTHERLAND_MU_REF * ratio * ratio**0.5 * (SUTHERLAND_T_REF + SUTHERLAND_S) / (T + SUTHERLAND_S)
 
 
 def air_properties(
