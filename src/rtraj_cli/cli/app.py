@@ -19,8 +19,10 @@ from rtraj_cli.cli.compare import register as register_compare_command
 from rtraj_cli.cli.console import DEBUG, reports_errors, say, stderr, warn
 from rtraj_cli.cli.display import print_table, show_after_run
 from rtraj_cli.cli.display import register as register_display_commands
+from rtraj_cli.cli.export import register as register_export_command
 from rtraj_cli.cli.montecarlo import register as register_montecarlo_command
 from rtraj_cli.cli.motor import register as register_motor_command
+from rtraj_cli.cli.report import register as register_report_command
 from rtraj_cli.cli.wind import register as register_wind_command
 from rtraj_cli.errors import FlightError, InputError
 
@@ -243,6 +245,8 @@ register_compare_command(app)
 register_montecarlo_command(app)
 register_motor_command(app)
 register_wind_command(app)
+register_export_command(app)
+register_report_command(app)
 
 
 def main() -> None:

@@ -29,6 +29,27 @@ def _delta_v_label(name: str) -> str:
     return name.replace("stage", "stage ").replace("coast", "coast after stage ")
 
 
+def summary_rows(summary: dict) -> list[tuple[str, object, str]]:
+    """Return the flight summary's rows (quantity, value, unit) from summary.json, vehicle only."""
+    return [
+        ("apogee (above the site)", summary["apogee_m"], "m"),
+        ("time to apogee", summary["apogee_time_s"], "s"),
+        ("rail exit speed", summary["rail_exit_speed_m_s"], "m/s"),
+        ("rail exit time", summary["rail_exit_time_s"], "s"),
+        *((f"{stage} burnout altitude", value, "m") for stage, value in _per_stage(summary["burnout_altitude_m"])),
+        *((f"delta-v {_delta_v_label(name)}", value, "m/s") for name, value in summary["delta_v_m_s"].items()),
+        ("max speed", summary["max_speed_m_s"], "m/s"),
+        ("max Mach", summary["max_mach"], ""),
+        ("max dynamic pressure", summary["max_q_pa"], "Pa"),
+        ("max acceleration", summary["max_acceleration_m_s2"], "m/s^2"),
+        ("drogue descent rate", summary["drogue_descent_rate_m_s"], "m/s"),
+        ("main descent rate", summary["main_descent_rate_m_s"], "m/s"),
+        ("landing point x, y", f"{summary['landing_x_m']:.1f}, {summary['landing_y_m']:.1f}", "m"),
+        ("landing range", summary["landing_range_m"], "m"),
+        ("flight time", summary["flight_time_s"], "s"),
+    ]
+
+
 def summary_tables(summary: dict, events: dict) -> list[Table]:
     """Return the vehicle's event states (events.parquet), the flight summary (summary.json)
     and, for a multi-stage flight, the spent stages' separations and impacts."""
@@ -52,23 +73,7 @@ def summary_tables(summary: dict, events: dict) -> list[Table]:
     figures.add_column("quantity")
     figures.add_column("value", justify="right")
     figures.add_column("unit")
-    rows = [
-        ("apogee (above the site)", summary["apogee_m"], "m"),
-        ("time to apogee", summary["apogee_time_s"], "s"),
-        ("rail exit speed", summary["rail_exit_speed_m_s"], "m/s"),
-        ("rail exit time", summary["rail_exit_time_s"], "s"),
-        *((f"{stage} burnout altitude", value, "m") for stage, value in _per_stage(summary["burnout_altitude_m"])),
-        *((f"delta-v {_delta_v_label(name)}", value, "m/s") for name, value in summary["delta_v_m_s"].items()),
-        ("max speed", summary["max_speed_m_s"], "m/s"),
-        ("max Mach", summary["max_mach"], ""),
-        ("max dynamic pressure", summary["max_q_pa"], "Pa"),
-        ("max acceleration", summary["max_acceleration_m_s2"], "m/s^2"),
-        ("drogue descent rate", summary["drogue_descent_rate_m_s"], "m/s"),
-        ("main descent rate", summary["main_descent_rate_m_s"], "m/s"),
-        ("landing point x, y", f"{summary['landing_x_m']:.1f}, {summary['landing_y_m']:.1f}", "m"),
-        ("landing range", summary["landing_range_m"], "m"),
-        ("flight time", summary["flight_time_s"], "s"),
-    ]
+    rows = summary_rows(summary)
     for name, value, unit in rows:
         figures.add_row(name, _fmt(value), unit)
     tables = [table, figures]
