@@ -22,6 +22,7 @@ from rtraj_cli.cli.display import register as register_display_commands
 from rtraj_cli.cli.export import register as register_export_command
 from rtraj_cli.cli.montecarlo import register as register_montecarlo_command
 from rtraj_cli.cli.motor import register as register_motor_command
+from rtraj_cli.cli.report import REPORT_HELP, report_after_run
 from rtraj_cli.cli.report import register as register_report_command
 from rtraj_cli.cli.wind import register as register_wind_command
 from rtraj_cli.errors import FlightError, InputError
@@ -93,6 +94,7 @@ def run(
             "(pip install 'rtraj\\[fast]').",
         ),
     ] = "reference",
+    report: Annotated[bool, typer.Option("--report", help=REPORT_HELP)] = False,
 ):
     """Simulate one flight and write trajectory.parquet, events.parquet, summary.json, config.toml."""
     from rtraj_cli.flight.simulate import simulate
@@ -136,6 +138,8 @@ def run(
     results.summary["solver"]["wall_time_s"] = solve_time
     target = outdir if outdir is not None else Path("results") / config.stem
     write_results(target, results, config_to_dict(cfg))
+    if report:
+        report_after_run(target, quiet=quiet or as_json)
     switches = {key: value for key, value in (("sample_table", table), ("plots", plots)) if value is not None}
     display = cfg.display.model_copy(update=switches)
     if as_json:

@@ -42,8 +42,12 @@ def export(
                      "RESULTS/campaign.<...> for a campaign]."),
     ] = None,
 ):
-    """Write a flight's trajectories, events, landing and impact points, or a campaign's
-    landing and impact points and 1/2/3-sigma ellipses, in WGS84 (docs/export-and-report.md)."""
+    """Write a flight or a campaign on the map: KML, GeoJSON or CSV in WGS84.
+
+    A flight: each body's trajectory, the events, the landing and impact points. A campaign:
+    every sample's landing and impact points and the 1/2/3-sigma ellipses
+    (docs/export-and-report.md).
+    """
     if format not in FORMATS:
         raise InputError(f"--format: must be one of {', '.join(FORMATS)}, got {format!r}")
     from rtraj_cli.io.results import is_campaign

@@ -16,6 +16,7 @@ from rich.progress import (
 )
 
 from rtraj_cli.cli.console import reports_errors, say, stderr, stdout, warn
+from rtraj_cli.cli.report import REPORT_HELP, report_after_run
 from rtraj_cli.errors import FlightError, InputError
 
 COMMAND_NAME = "montecarlo"
@@ -86,6 +87,7 @@ def montecarlo(
             "auto: compiled when numba is installed \\[default: auto].",
         ),
     ] = "auto",
+    report: Annotated[bool, typer.Option("--report", help=REPORT_HELP)] = False,
 ):
     """Fly N dispersed flights; write samples.parquet and dispersion.json."""
     from rtraj_cli.campaign.executors import default_workers
@@ -148,6 +150,8 @@ def montecarlo(
     counts = statistics["counts"]
     if counts["ok"] == 0:
         raise _no_flight(statistics, target)
+    if report:
+        report_after_run(target, quiet)
     if quiet:
         return
     failed = statistics["failures"]

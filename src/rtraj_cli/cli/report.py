@@ -46,8 +46,11 @@ def report(
         Path | None, typer.Option("-o", "--output", help="Output file \\[default: RESULTS/report.html].")
     ] = None,
 ):
-    """Write one self-contained HTML page of a flight or a campaign: configuration, tables,
-    warnings and plots; opens offline, prints on A4 (docs/export-and-report.md)."""
+    """Write a one-file HTML report of a flight or a campaign.
+
+    The configuration's essentials, the tables, the warnings and the plots in one page that
+    opens offline and prints on A4 (docs/export-and-report.md).
+    """
     path = write_report(results, output)
     say(f"Report written to {path} ({path.stat().st_size / 1e6:.2f} MB)")
 
