@@ -212,7 +212,10 @@ def campaign_context(directory: Path) -> dict:
                              _fmt(e["semi_minor_m"]), f"{e['orientation_deg']:.1f}", f"{cx:.1f}, {cy:.1f}"])  # fmt: skip
     inputs = []
     for path, entry in (statistics.get("inputs") or {}).items():
-        inputs.append([path, str(entry.get("distribution")), _fmt(entry.get("nominal")), _fmt(entry.get("mean")),
+        distribution = entry.get("distribution")
+        if isinstance(distribution, dict):  # {"normal": 2.0} -> "normal 2"
+            distribution = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in distribution.items())
+        inputs.append([path, str(distribution), _fmt(entry.get("nominal")), _fmt(entry.get("mean")),
                        _fmt(entry.get("std"))])  # fmt: skip
     figures = []
     with matplotlib.rc_context(STYLE):
