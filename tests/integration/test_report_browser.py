@@ -233,3 +233,15 @@ def test_report_template_is_in_the_wheel(tmp_path):
         pytest.skip(f"the wheel could not be built here: {result.stderr.strip().splitlines()[-1:]}")
     (wheel,) = tmp_path.glob("rtraj-*.whl")
     assert "rtraj_cli/present/templates/report.html.j2" in zipfile.ZipFile(wheel).namelist()
+
+
+def test_run_report_with_json_keeps_stdout_json(tmp_path):
+    """`rtraj run --json --report` prints the summary alone on stdout and still writes the page."""
+    config = write_config(tmp_path, spaceport_raw())
+    out = tmp_path / "flight"
+    result = runner.invoke(app, ["run", str(config), "-o", str(out), "--json", "--report"])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    assert summary["apogee_m"] > 0
+    html = (out / "report.html").read_text()
+    assert f"{summary['apogee_m']:.6g}" in html  # the summary table's apogee
