@@ -167,6 +167,23 @@ def test_report_is_readable_in_light_and_dark(browser, flight, scheme, tmp_path)
     page.page.close()
 
 
+A4_LINE_PX = 703  # the 186 mm between the A4 page's 12 mm margins, at 96 px per inch
+
+
+@pytest.mark.parametrize("which", ["flight", "campaign"])
+def test_report_fits_an_a4_line_in_print(browser, which, request):
+    """In print media at the width of an A4 line, no table or figure is wider than the line."""
+    page = Page(browser, request.getfixturevalue(which) / "report.html")
+    page.page.set_viewport_size({"width": A4_LINE_PX, "height": 1000})
+    page.page.emulate_media(media="print")
+    widths = page.page.evaluate(
+        "() => [document.documentElement.scrollWidth, "
+        "...Array.from(document.querySelectorAll('table, img'), e => e.getBoundingClientRect().right)]"
+    )
+    assert max(widths) <= A4_LINE_PX, widths
+    page.page.close()
+
+
 def test_report_prints_on_a4(browser, flight, tmp_path):
     """Printed (to PDF), the page size is the stylesheet's A4: 595 x 842 points."""
     page = Page(browser, flight / "report.html")
