@@ -368,3 +368,21 @@ def test_help_imports_no_map_or_report_library():
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip().splitlines()[-1] == "none"
+
+
+def test_markup_in_names_is_escaped(tmp_path):
+    """A title and a site name with &, < and quotes come out as text in the KML and the report."""
+    raw = spaceport_raw()
+    raw["title"] = 'R&D <flight> "one"'
+    raw["launch_site"]["name"] = "Pad <A> & B"
+    config = write_config(tmp_path, raw)
+    out = tmp_path / "f"
+    assert runner.invoke(app, ["run", str(config), "-o", str(out), "-q"]).exit_code == 0
+    root = ElementTree.parse(_export(out, "kml", tmp_path / "out.kml")).getroot()
+    names = [e.text for e in root.iter(f"{KML}name")]
+    assert names[0] == 'R&D <flight> "one"' and "Pad <A> & B" in names
+    assert json.loads(_export(out, "geojson", tmp_path / "o.geojson").read_text())["name"] == raw["title"]
+    result = runner.invoke(app, ["report", str(out)])
+    assert result.exit_code == 0, result.output
+    html = (out / "report.html").read_text()
+    assert "R&amp;D &lt;flight&gt;" in html and "<flight>" not in html

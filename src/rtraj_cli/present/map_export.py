@@ -16,6 +16,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from xml.sax.saxutils import escape as xml_escape
 
 import numpy as np
 
@@ -387,7 +388,8 @@ def kml_text(content: MapContent) -> str:
         if not mark.on_ground:  # clampToGround is KML's default
             point.altitudemode = simplekml.AltitudeMode.absolute
         for key, value in mark.properties.items():
-            point.extendeddata.newdata(key, "" if value is None else str(value))
+            # simplekml escapes names and descriptions, not a Data's value
+            point.extendeddata.newdata(key, "" if value is None else xml_escape(str(value)))
         point.style = (sample_styles if mark.kind.startswith("sample") else point_styles)[mark.body]
     if content.areas:
         folder = kml.newfolder(name="Ellipses")
@@ -397,7 +399,7 @@ def kml_text(content: MapContent) -> str:
             polygon.tessellate = 1
             polygon.description = f"{area.sigma}-sigma ellipse; {area.probability:.1%} of a bivariate normal inside"
             polygon.style = _area_style(simplekml, area.sigma, area.body)
-    return conform(kml.kml())
+    return conform(kml.kml(format=False))  # unformatted: simplekml formats through minidom, slowly
 
 
 def _area_style(simplekml, sigma: int, body: int):
