@@ -44,9 +44,9 @@ def export(
 ):
     """Write a flight or a campaign on the map: KML, GeoJSON or CSV in WGS84.
 
-    A flight: each body's trajectory, the events, the landing and impact points. A campaign:
-    every sample's landing and impact points and the 1/2/3-sigma ellipses
-    (docs/export-and-report.md).
+    A flight: trajectories, events, landing and impact; a campaign: samples and ellipses.
+
+    See docs/export-and-report.md.
     """
     if format not in FORMATS:
         raise InputError(f"--format: must be one of {', '.join(FORMATS)}, got {format!r}")

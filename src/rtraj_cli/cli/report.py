@@ -48,8 +48,9 @@ def report(
 ):
     """Write a one-file HTML report of a flight or a campaign.
 
-    The configuration's essentials, the tables, the warnings and the plots in one page that
-    opens offline and prints on A4 (docs/export-and-report.md).
+    Configuration, tables, warnings and plots; opens offline, prints on A4.
+
+    See docs/export-and-report.md.
     """
     path = write_report(results, output)
     say(f"Report written to {path} ({path.stat().st_size / 1e6:.2f} MB)")
