@@ -242,8 +242,12 @@ def test_report_template_is_in_the_wheel(tmp_path):
 
     from tests.conftest import ROOT
 
+    # built from a copy: setuptools leaves build/ and *.egg-info/ in the tree it builds
+    source = tmp_path / "source"
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(".venv", ".git", "build", "results", "*.egg-info",
+                                                                  "__pycache__", "tests", "benchmarks"))  # fmt: skip
     result = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(source)],
         capture_output=True, text=True,
     )  # fmt: skip
     if result.returncode != 0:
