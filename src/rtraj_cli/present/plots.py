@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from rtraj_cli.columns import LAST_SEQUENCE
-from rtraj_cli.io.results import StoredResults, write_atomic
+from rtraj_cli.io.results import StoredResults
 from rtraj_cli.present.plot_axes import (
     DPI,
     LINE_COLOURS,
@@ -36,6 +36,7 @@ from rtraj_cli.present.plot_axes import (
     spent_colour,
     time_figure,
 )
+from rtraj_cli.present.render import render_files
 
 
 def altitude_figure(selection: Selection) -> Figure:
@@ -297,11 +298,18 @@ def write_plots(
         return []
     selection.spent = [results.for_body(body) for body in results.bodies if body]
     outdir = Path(outdir)
-    paths = []
-    with matplotlib.rc_context(STYLE):
-        for name, (make, _) in FIGURES.items():
-            drawn = make(selection)
-            path = outdir / f"{name}.png"
-            write_atomic(path, lambda p, f=drawn: f.savefig(p, format="png", dpi=DPI))
-            paths.append(path)
-    return paths
+    paths = {name: outdir / f"{name}.png" for name in FIGURES}
+
+    def job(name):
+        make = FIGURES[name][0]
+        return paths[name], lambda path: make(selection).savefig(path, format="png", dpi=DPI)
+
+    with matplotlib.rc_context(STYLE):  # before the fork: both processes draw in the style
+        render_files([job(name) for name in sorted(FIGURES, key=COST_ORDER.index)])
+    return list(paths.values())
+
+
+# The figures from the costliest to draw (measured: the atmosphere's six panels 0.6 s, the
+# altitude plot 0.2 s), the order in which render_files hands them out to the processes
+COST_ORDER = ("atmosphere", "vehicle", "forces", "downrange", "wind", "speed", "angles",
+              "trajectory_3d", "altitude")  # fmt: skip
