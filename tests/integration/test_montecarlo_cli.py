@@ -358,7 +358,13 @@ def workers_of(process: subprocess.Popen) -> list[int]:
     if not children.exists():
         pytest.skip("needs /proc/PID/task/PID/children (Linux) to find the worker processes")
     pids = [int(pid) for pid in children.read_text().split()]
-    return [pid for pid in pids if b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes()]
+    # spawned workers run multiprocessing's spawn_main; forked ones (Linux) the parent's
+    # own command line; multiprocessing's resource tracker is neither
+    parent = Path(f"/proc/{process.pid}/cmdline").read_bytes()
+    return [
+        pid for pid in pids
+        if (command := Path(f"/proc/{pid}/cmdline").read_bytes()) == parent or b"spawn_main" in command
+    ]  # fmt: skip
 
 
 def alive(pid: int) -> bool:

@@ -1,8 +1,11 @@
 """The executors of a campaign (serial, a process pool, a Dask cluster) and its chunks of work.
 
 Each executor yields the results of one chunk of samples at a time, in completion order;
-the chunk is flown by :func:`rtraj_cli.campaign.samples.run_chunk`. The process pool
-starts its workers with 'spawn' (the parent runs threads, and fork copies their locks).
+the chunk is flown by :func:`rtraj_cli.campaign.samples.run_chunk`. On Linux the process
+pool forks its workers from this process, which has rtraj imported and the compiled
+kernel loaded: a worker starts in milliseconds, where a spawned one imports everything
+and loads the kernel again (about 1 s each, and 0.3 s each to tear down). Elsewhere it
+spawns them.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import math
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -24,6 +28,9 @@ from rtraj_cli.errors import InputError, RtrajError
 # interruption loses little and part files stay few (a reference flight takes ~0.1 s,
 # a compiled one ~1 ms).
 MAX_CHUNK = {"reference": 10, "compiled": 500}
+# fork where it is safe and the default of old (Linux); spawn elsewhere (macOS's fork can
+# crash system libraries, Windows has none)
+START_METHOD = "fork" if sys.platform == "linux" else "spawn"
 # For the default worker count: the time of one flight in a campaign on each path, and of
 # starting the worker processes (each imports rtraj and loads the compiled kernel), both
 # measured on a 2-core machine (docs/montecarlo.md, "Performance").
@@ -59,6 +66,11 @@ def _init_worker(parent_pid: int) -> None:
     # Ctrl-C reaches the whole process group: the parent alone handles it and stops the
     # workers. A worker whose parent was killed stops by itself instead of flying on.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if multiprocessing.get_start_method(allow_none=True) != "spawn":
+        # forked while the parent's progress display may have held the console streams'
+        # locks: the worker writes (warnings) through streams of its own
+        sys.stdout = open(1, "w", closefd=False, buffering=1)
+        sys.stderr = open(2, "w", closefd=False, buffering=1)
     threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
 
 
@@ -90,10 +102,9 @@ def pool_chunks(
     campaign: Campaign, indices: list[int], workers: int
 ) -> Iterator[list[SampleResult]]:
     """Yield the samples flown by a pool of ``workers`` processes, a chunk at a time."""
-    # spawn, not fork: the parent runs threads (the progress display) and fork copies locks
     executor = ProcessPoolExecutor(
         max_workers=workers,
-        mp_context=multiprocessing.get_context("spawn"),
+        mp_context=multiprocessing.get_context(START_METHOD),
         initializer=_init_worker,
         initargs=(os.getpid(),),
     )
