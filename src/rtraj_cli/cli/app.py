@@ -5,14 +5,15 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import signal
 import sys
 import time
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
 from rich.table import Table
+from typer.core import TyperGroup
 
 from rtraj_cli import __version__
 from rtraj_cli.cli.compare import register as register_compare_command
@@ -24,9 +25,47 @@ from rtraj_cli.cli.motor import register as register_motor_command
 from rtraj_cli.cli.wind import register as register_wind_command
 from rtraj_cli.errors import FlightError, InputError
 
+# click's exception classes, from the click that typer runs on (a vendored copy in recent typer)
+_ClickException = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+
+
+class _OneLineErrors(TyperGroup):
+    """The rtraj group: a usage error (a missing argument, a bad option value) is one line.
+
+    typer draws such errors in a box over several lines; scripts and the spec notes (§3)
+    expect ``rtraj: error: ...`` on stderr and exit status 2, as for every other bad input.
+    """
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except _ClickException as error:
+            if not standalone_mode:
+                raise
+            if type(error).__name__ == "NoArgsIsHelpError":  # `rtraj` alone: the help, as asked
+                typer.echo(error.ctx.get_help())
+                sys.exit(0)
+            context = getattr(error, "ctx", None)
+            usage = f" ({context.get_usage()}; see {context.command_path} --help)" if context else ""
+            message = " ".join(error.format_message().split())
+            typer.echo(f"rtraj: error: {message}{usage}", err=True)
+            sys.exit(error.exit_code)
+        except typer.Abort:
+            if not standalone_mode:
+                raise
+            typer.echo("rtraj: error: interrupted", err=True)
+            sys.exit(130)
+        if not standalone_mode:
+            return code
+        sys.exit(code if isinstance(code, int) else 0)
+
+
 app = typer.Typer(
+    cls=_OneLineErrors,
     add_completion=False,
     no_args_is_help=True,
+    # help text as written: rich markup would drop "[m]" and "[default: ...]" from it
+    rich_markup_mode=None,
     help="Two-stage rocket trajectory simulation (3-DOF, seven flight sequences) from TOML configurations.",
 )
 def _version(value: bool):
@@ -68,7 +107,7 @@ def integration_progress(enabled: bool):
 def run(
     config: Annotated[Path, typer.Argument(help="TOML configuration file.")],
     outdir: Annotated[
-        Path | None, typer.Option("-o", "--outdir", help="Output directory \\[default: results/<config stem>].")
+        Path | None, typer.Option("-o", "--outdir", help="Output directory [default: results/<config stem>].")
     ] = None,
     overrides: Annotated[
         list[str] | None,
@@ -88,7 +127,7 @@ def run(
         typer.Option(
             "--solver",
             help="reference: scipy solve_ivp with solver.method (LSODA); compiled: the numba kernel "
-            "(pip install 'rtraj\\[fast]').",
+            "(pip install 'rtraj[fast]').",
         ),
     ] = "reference",
 ):
@@ -232,7 +271,7 @@ def atmosphere(
         return
     table = Table(title=f"US 1976 atmosphere, latitude {latitude:g} deg, offset {offset:g} K", title_justify="left")
     for name in ("z [m]", "T [K]", "p [Pa]", "rho [kg/m^3]", "c [m/s]", "mu [Pa s]", "nu [m^2/s]", "g [m/s^2]"):
-        table.add_column(escape(name), justify="right")
+        table.add_column(name, justify="right")
     for row in rows:
         table.add_row(*(f"{v:.6g}" for v in row))
     print_table(table)
@@ -245,8 +284,15 @@ register_motor_command(app)
 register_wind_command(app)
 
 
+def _terminate(signum, frame):
+    # SIGTERM (a batch system's kill, a CI timeout) takes the path of Ctrl-C: the result set
+    # being written is removed and the old one kept (rtraj_cli.io.result_sets)
+    raise KeyboardInterrupt
+
+
 def main() -> None:
     """Entry point of the ``rtraj`` console script."""
+    signal.signal(signal.SIGTERM, _terminate)
     app()
 
 

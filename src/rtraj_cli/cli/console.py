@@ -9,8 +9,10 @@ from rich.console import Console
 
 from rtraj_cli.errors import RtrajError
 
-stdout = Console()
-stderr = Console(stderr=True)
+# No markup: rtraj prints units ("z [m]"), paths and file contents, in which rich would read
+# "[m]" or "[dispersion]" as a style and drop it; nothing rtraj prints is meant as markup.
+stdout = Console(markup=False)
+stderr = Console(stderr=True, markup=False)
 DEBUG = {"enabled": False}  # set by the --debug option
 
 

@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
 
 from rtraj_cli.cli.console import reports_errors, say, stdout, warn
@@ -44,7 +43,7 @@ def print_table(table: Table) -> None:
             stdout.print(part)
         return
     # Not a terminal: a file or a pipe; rich would squeeze the table into 80 columns.
-    wide = Console(file=stdout.file, width=max(natural_width(table), 80), highlight=False)
+    wide = Console(file=stdout.file, width=max(natural_width(table), 80), highlight=False, markup=False)
     wide.print(table)
 
 
@@ -67,12 +66,12 @@ def print_plot_index(paths: list[Path], outdir: Path, seconds: float, figures: d
     if figures is None:
         from rtraj_cli.present.plots import FIGURES as figures
 
-    title = f"Plots written to {escape(str(outdir))}/ in {seconds:.1f} s"
+    title = f"Plots written to {outdir}/ in {seconds:.1f} s"
     index = Table(title=title, title_justify="left")
     index.add_column("file", no_wrap=True)
     index.add_column("shows")
     for path in paths:
-        index.add_row(escape(str(path)), figures[path.stem][1])  # a path may hold "[...]"
+        index.add_row(str(path), figures[path.stem][1])
     print_table(index)
 
 

@@ -25,13 +25,13 @@ FAILURES_SHOWN = 3
 @reports_errors
 def montecarlo(
     config: Annotated[
-        Path, typer.Argument(help="TOML configuration file with a \\[dispersion] table.")
+        Path, typer.Argument(help="TOML configuration file with a [dispersion] table.")
     ],
     samples: Annotated[int, typer.Option("-n", "--samples", help="Number of flights N.")],
     seed: Annotated[
         int | None,
         typer.Option(
-            "--seed", help="Campaign seed S \\[default: the configuration's stochastics.seed]."
+            "--seed", help="Campaign seed S [default: the configuration's stochastics.seed]."
         ),
     ] = None,
     workers: Annotated[
@@ -39,7 +39,7 @@ def montecarlo(
         typer.Option(
             "--workers",
             "-w",
-            help="Worker processes \\[default: the machine's cores, or 1 when the campaign is too "
+            help="Worker processes [default: the machine's cores, or 1 when the campaign is too "
             "short for starting them to pay].",
         ),
     ] = None,
@@ -52,7 +52,7 @@ def montecarlo(
     outdir: Annotated[
         Path | None,
         typer.Option(
-            "-o", "--outdir", help="Output directory \\[default: results/<config stem>-montecarlo]."
+            "-o", "--outdir", help="Output directory [default: results/<config stem>-montecarlo]."
         ),
     ] = None,
     trajectories: Annotated[
@@ -74,7 +74,7 @@ def montecarlo(
         typer.Option(
             "--flight-timeout",
             help="Stop a flight after this many seconds of computing time and record it as failed "
-            "(0: no limit) \\[default: 120].",
+            "(0: no limit) [default: 120].",
         ),
     ] = None,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="Print nothing but errors.")] = False,
@@ -83,7 +83,7 @@ def montecarlo(
         typer.Option(
             "--solver",
             help="compiled: the numba kernel, about 50x faster; reference: scipy (flight.py); "
-            "auto: compiled when numba is installed \\[default: auto].",
+            "auto: compiled when numba is installed [default: auto].",
         ),
     ] = "auto",
 ):

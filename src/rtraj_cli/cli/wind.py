@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
 from rich.table import Table
 
 from rtraj_cli.cli.console import reports_errors, say
@@ -27,11 +26,11 @@ def wind(
     step: Annotated[
         float | None,
         typer.Option("--step", help="Show a regular ladder of altitudes above the site this far apart [m] "
-                     "\\[default: the profile's own levels]."),
+                     "[default: the profile's own levels]."),
     ] = None,
     top: Annotated[
         float | None,
-        typer.Option("--to", help="Highest altitude above the site of the ladder [m] \\[default: the profile's top, or 10 km]."),
+        typer.Option("--to", help="Highest altitude above the site of the ladder [m] [default: the profile's top, or 10 km]."),
     ] = None,
     csv: Annotated[Path | None, typer.Option("--csv", help="Also write the profile as a CSV file.")] = None,
 ):
@@ -61,9 +60,9 @@ def wind(
         write_atomic(csv, lambda p: p.write_text(text))
     heading = math.degrees(site.x_heading)
     title = f"Wind: {weather.source}" + (f" ({weather.description})" if weather.description else "")
-    table = Table(title=escape(title), title_justify="left")
+    table = Table(title=title, title_justify="left")
     for _, label in PROFILE_COLUMNS:
-        table.add_column(escape(label), justify="right")
+        table.add_column(label, justify="right")
     for row in rows:
         table.add_row(*(f"{v:.6g}" for v in row))
     print_table(table)

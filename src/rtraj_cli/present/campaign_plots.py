@@ -12,7 +12,6 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 import pyarrow as pa
 from matplotlib.figure import Figure
@@ -22,7 +21,7 @@ from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 from rtraj_cli.campaign.run import read_campaign
 from rtraj_cli.campaign.statistics import running_statistics
 from rtraj_cli.io.results import write_atomic
-from rtraj_cli.present.plot_axes import DPI, KM_ABOVE_M, STYLE
+from rtraj_cli.present.plot_axes import DPI, KM_ABOVE_M, drawing
 
 ELLIPSE_COLOURS = ("#d1495b", "#e09f1f", "#6a4c93")
 # the vehicle's landing points, then each spent stage's impact points
@@ -188,7 +187,7 @@ def write_campaign_plots(directory: str | Path, outdir: str | Path | None = None
     samples, statistics = read_campaign(directory)
     outdir = Path(directory) / "plots" if outdir is None else Path(outdir)
     paths = []
-    with matplotlib.rc_context(STYLE):
+    with drawing():
         for name, (make, _) in FIGURES.items():
             drawn = make(samples, statistics)
             path = outdir / f"{name}.png"

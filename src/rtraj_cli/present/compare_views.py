@@ -20,13 +20,15 @@ def write_comparison_plots(
 ) -> list[Path]:
     """Write one PNG per quantity into outdir, ``compare_<quantity>.png``; return their paths."""
     from rtraj_cli.io.results import write_atomic
+    from rtraj_cli.present.plot_axes import drawing
 
     paths = []
     for name, q in comparison.quantities.items():
         path = outdir / f"compare_{name}.png"
         label = f"{metadata.get('reference_format', '')} {Path(metadata.get('reference', '')).name}"
-        figure = comparison_figure(comparison.t, q, label.strip() or "reference")
-        write_atomic(path, lambda p, f=figure: f.savefig(p, format="png", dpi=120))
+        with drawing():
+            figure = comparison_figure(comparison.t, q, label.strip() or "reference")
+            write_atomic(path, lambda p, f=figure: f.savefig(p, format="png", dpi=120))
         paths.append(path)
     return paths
 

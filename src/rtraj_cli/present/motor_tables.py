@@ -10,7 +10,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from rich.markup import escape
 from rich.table import Table
 
 if TYPE_CHECKING:
@@ -49,19 +48,19 @@ def _number(value: float | None, scale: float = 1.0, digits: int = 6) -> str:
 def motor_table(curve: ThrustCurve, path: str) -> Table:
     """Return the table of one motor: what the file says, then what rtraj derives."""
     name = curve.designation or "(unnamed thrust curve)"
-    table = Table(title=f"Motor {escape(name)}", title_justify="left")
+    table = Table(title=f"Motor {name}", title_justify="left")
     for column in ("quantity", "value", "unit"):
         table.add_column(column)
     impulse = _number(curve.total_impulse, digits=7)
     if curve.stated_total_impulse is not None:
         impulse += f" (file: {_number(curve.stated_total_impulse, digits=7)})"
     rows = [
-        ("file", escape(path), ""),
-        ("designation", escape(curve.designation or "-"), ""),
-        ("manufacturer", escape(curve.manufacturer or "-"), ""),
+        ("file", path, ""),
+        ("designation", curve.designation or "-", ""),
+        ("manufacturer", curve.manufacturer or "-", ""),
         ("diameter", _number(curve.diameter, 1000.0), "mm"),
         ("length", _number(curve.length, 1000.0), "mm"),
-        ("delays (as written)", escape(curve.delays or "-"), "s"),
+        ("delays (as written)", curve.delays or "-", "s"),
         ("propellant mass", _number(curve.propellant_mass, 1000.0), "g"),
         ("total mass", _number(curve.total_mass, 1000.0), "g"),
         ("burn time", _number(curve.burn_time, digits=7), "s"),
@@ -84,5 +83,5 @@ def motors_table(motors: Sequence[MotorEntry]) -> Table:
     for column in ("designation", "manufacturer", "starts at"):
         table.add_column(column)
     for motor in motors:
-        table.add_row(escape(motor.designation), escape(motor.manufacturer or "-"), motor.where)
+        table.add_row(motor.designation, motor.manufacturer or "-", motor.where)
     return table

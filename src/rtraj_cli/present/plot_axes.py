@@ -10,6 +10,9 @@ edge; :func:`time_plots` and :func:`boundary_times` find them again.
 from __future__ import annotations
 
 import tomllib
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import matplotlib
@@ -34,6 +37,19 @@ KM_ABOVE_M = 10_000.0
 # Spent stages: each its own dashed style, in these colours by stage number.
 SPENT_COLOURS = ("#7f7f7f", "#8c564b", "#bcbd22", "#17becf")
 SPENT_STYLE = {"ls": (0, (5, 2)), "lw": 1.2}
+
+
+@contextmanager
+def drawing() -> Iterator[None]:
+    """Yield a context that draws in rtraj's style, matplotlib's and numpy's warnings silenced.
+
+    Their warnings (identical axis limits, a log axis of zeros, NaN in a column) are about
+    how a figure looks, printed raw on stderr among rtraj's one-line messages; a figure
+    with an empty or flat panel is still the right figure of the results.
+    """
+    with matplotlib.rc_context(STYLE), warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        yield
 
 
 def spent_colour(body: int) -> str:

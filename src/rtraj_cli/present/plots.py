@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -22,10 +21,10 @@ from rtraj_cli.present.plot_axes import (
     DPI,
     LINE_COLOURS,
     SPENT_STYLE,
-    STYLE,
     Selection,
     add_sequence_key,
     draw_time_axis,
+    drawing,
     figure_title,
     log_scale,
     new_figure,
@@ -277,7 +276,7 @@ FIGURES: dict[str, tuple[Callable[[Selection], Figure], str]] = {
 
 def figure(name: str, selection: Selection) -> Figure:
     """Return one figure by its name in FIGURES, drawn in rtraj's plot style."""
-    with matplotlib.rc_context(STYLE):
+    with drawing():
         return FIGURES[name][0](selection)
 
 
@@ -298,7 +297,7 @@ def write_plots(
     selection.spent = [results.for_body(body) for body in results.bodies if body]
     outdir = Path(outdir)
     paths = []
-    with matplotlib.rc_context(STYLE):
+    with drawing():
         for name, (make, _) in FIGURES.items():
             drawn = make(selection)
             path = outdir / f"{name}.png"

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-from rich.markup import escape
 from rich.table import Table
 
 
@@ -37,7 +36,7 @@ def summary_tables(summary: dict, events: dict) -> list[Table]:
     table.add_column("seq", justify="right")
     table.add_column("event", no_wrap=True)
     for name in ("t [s]", "z [m]", "range [m]", "v [m/s]", "Ma", "m [kg]"):
-        table.add_column(escape(name), justify="right")
+        table.add_column(name, justify="right")
     bodies = events.get("body", [0] * len(events["seq"]))
     for i in range(len(events["seq"])):
         if bodies[i]:
@@ -76,7 +75,7 @@ def summary_tables(summary: dict, events: dict) -> list[Table]:
         spent = Table(title="Spent stages", title_justify="left", box=None, header_style="bold")
         # an 80-column terminal: the impact columns are the event's t, x, y, range and speed
         for name in ("stage", "separated [s]", "apogee [m]", "impact [s]", "x, y [m]", "range [m]", "v [m/s]"):
-            spent.add_column(escape(name), justify="left" if name == "stage" else "right")
+            spent.add_column(name, justify="left" if name == "stage" else "right")
         for body in summary["bodies"]:
             impact = "-" if body["impact_x_m"] is None else f"{body['impact_x_m']:.0f}, {body['impact_y_m']:.0f}"
             spent.add_row(
