@@ -140,3 +140,103 @@ def test_plot_commands_print_no_raw_matplotlib_warning(flight, tmp_path, monkeyp
     assert result.exit_code == 0, result.output
     assert not caught, [str(w.message) for w in caught]
     assert "Warning" not in result.stderr
+
+
+# --- kind 5: unbounded work refused up front -----------------------------------------------
+
+
+def campaign_config(directory: Path, dispersion: dict | None = None) -> Path:
+    """Return a one-stage configuration with a [dispersion] table, written in directory."""
+    raw = one_stage_raw()
+    raw["dispersion"] = dispersion if dispersion is not None else {"stage1.thrust_scale": {"normal": 0.02}}
+    return write_config(directory, raw, "campaign.toml")
+
+
+@pytest.mark.parametrize(
+    "args, names",
+    [
+        (["-n", "1000000000"], ["-n 1000000000", "1..1,000,000"]),
+        (["-n", "0"], ["-n 0", "1..1,000,000"]),
+        (["-n", "4", "--workers", "1000"], ["--workers 1000", f"1..{4 * (os.cpu_count() or 1)}"]),
+        (["-n", "4", "--workers", "0"], ["--workers 0"]),
+    ],
+)
+def test_a_campaign_too_big_is_refused_before_any_work(tmp_path, args, names):
+    config = campaign_config(tmp_path)
+    started = time.perf_counter()
+    result = invoke("montecarlo", config, *args, "-o", tmp_path / "mc")
+    one_line_error(result, *names)
+    assert time.perf_counter() - started < 5.0
+    assert not (tmp_path / "mc").exists(), "nothing written"
+
+
+@pytest.mark.parametrize(
+    "args, names",
+    [
+        (["--from", "0", "--to", "1000000", "--step", "0.001"], ["--step 0.001", "1,000,001"]),
+        (["--step", "nan"], ["--step", "finite"]),
+        (["--to", "inf"], ["--to", "finite"]),
+        (["--at", "0,nan"], ["--at", "finite"]),
+    ],
+)
+def test_atmosphere_refuses_a_ladder_too_long_or_not_finite(tmp_path, args, names):
+    started = time.perf_counter()
+    result = invoke("atmosphere", *args, "--csv", tmp_path / "a.csv")
+    one_line_error(result, *names)
+    assert time.perf_counter() - started < 5.0
+    assert not (tmp_path / "a.csv").exists()
+
+
+def test_wind_refuses_a_ladder_too_long(tmp_path):
+    result = invoke("wind", ONE_STAGE, "--step", "1e-6", "--to", "100000")
+    one_line_error(result, "--step", "1,000,001")
+
+
+@pytest.mark.parametrize("points", ["100000000", "1", "-5"])
+def test_compare_refuses_a_grid_out_of_range(flight, tmp_path, points):
+    result = invoke("compare", flight, flight, "--points", points, "-o", tmp_path / "c")
+    one_line_error(result, f"--points {points}", "1,000,000")
+    assert not (tmp_path / "c").exists()
+
+
+# --- kind 6: options that make every sample fail, refused before flying ---------------------
+
+
+@pytest.mark.parametrize("timeout", ["nan", "-1", "1e12", "-inf"])
+def test_a_flight_timeout_out_of_range_exits_2_before_flying(tmp_path, timeout):
+    config = campaign_config(tmp_path)
+    result = invoke("montecarlo", config, "-n", "2", "--flight-timeout", timeout, "-o", tmp_path / "mc")
+    one_line_error(result, "--flight-timeout", "0 or inf for no limit")
+    assert not (tmp_path / "mc").exists()
+
+
+def test_an_infinite_flight_timeout_means_no_limit(tmp_path):
+    config = campaign_config(tmp_path)
+    result = invoke("montecarlo", config, "-n", "2", "--flight-timeout", "inf", "-o", tmp_path / "mc", "-q",
+                    "--solver", "reference")  # fmt: skip
+    assert result.exit_code == 0, result.output
+    import pyarrow.parquet as pq
+
+    assert pq.read_table(tmp_path / "mc" / "samples.parquet").column("status").to_pylist() == ["ok", "ok"]
+
+
+@pytest.mark.parametrize(
+    "spec, names",
+    [
+        ({"normal": float("inf")}, ["normal", "finite"]),
+        ({"normal": float("nan")}, ["normal", "finite"]),
+        ({"uniform": [0.9, float("inf")]}, ["uniform", "finite"]),
+        ({"normal": 0.01, "mean": float("nan")}, ["mean", "finite"]),
+        ({"normal": 1e307}, ["too large"]),
+        ({"uniform": [-1e308, 1e308]}, ["too far apart"]),
+        ({"uniform": [-3.0, -1.0]}, ["every sample would be invalid", "stage1.thrust_scale"]),
+        ({"normal": 0.01, "mean": -2.0}, ["every sample would be invalid", "-2"]),
+    ],
+)
+def test_a_dispersion_no_sample_can_fly_exits_2_before_flying(tmp_path, spec, names):
+    config = campaign_config(tmp_path, {"stage1.thrust_scale": spec})
+    result = invoke("montecarlo", config, "-n", "3", "-o", tmp_path / "mc", "--solver", "reference")
+    one_line_error(result, str(config), '"stage1.thrust_scale"', *names)
+    assert not (tmp_path / "mc").exists()
+    if "every sample" not in names[0]:  # the table's own values: rtraj check says so too
+        one_line_error(invoke("check", config), "stage1.thrust_scale", *names)

@@ -317,8 +317,8 @@ def test_bad_dispersion_specifications_exit_2_with_one_clear_line(tmp_path, disp
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (("-n", 0), "-n: the number of flights must be >= 1"),
-        (("-n", 2, "--workers", 0), "--workers: must be >= 1"),
+        (("-n", 0), "-n 0: the number of flights must be 1..1,000,000"),
+        (("-n", 2, "--workers", 0), "--workers 0: must be 1.."),
         (("-n", 2, "--seed", -1), "--seed: must be an integer >= 0"),
         (
             ("-n", 2, "--workers", 2, "--scheduler", "tcp://127.0.0.1:1"),

@@ -9,6 +9,7 @@ of work every executor (``rtraj_cli.campaign.executors``) sends to its workers; 
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
 from contextlib import contextmanager
@@ -25,6 +26,7 @@ from rtraj_cli.vehicle.config_files import config_to_dict, load_config, validate
 from rtraj_cli.vehicle.dispersion import (
     Dispersion,
     apply_sample,
+    check_samples_valid,
     draw_sample,
     nominal_values,
     parse_dispersion,
@@ -74,6 +76,20 @@ def result_columns(plan) -> tuple[str, ...]:
         columns += [f"{body.name}_{key}" for key in BODY_COLUMNS]
     return tuple(columns)
 FLIGHT_TIMEOUT_S = 120.0  # default computing-time limit of one flight (a flight takes 0.1-3 s)
+# The longest limit the alarm takes [s] (longer ones overflow setitimer's time_t); inf: none.
+MAX_FLIGHT_TIMEOUT_S = 1e6
+# The most flights of one campaign: samples.parquet is merged and sorted in memory, some
+# 0.5-1 kB a flight with its copies, so a million is about 1 GB; a million compiled
+# flights take some 10-20 minutes on two cores. More: several campaigns, other --seed.
+MAX_SAMPLES = 1_000_000
+# Worker processes per core, at most: each holds a Python with rtraj and its kernel
+# (some 150 MB); more than a few per core only share the cores, slower.
+MAX_WORKERS_PER_CORE = 4
+
+
+def max_workers(cores: int | None = None) -> int:
+    """Return the most worker processes --workers allows on this machine (4 per core)."""
+    return MAX_WORKERS_PER_CORE * (cores or os.cpu_count() or 1)
 
 
 @dataclass(frozen=True)
@@ -119,10 +135,12 @@ def prepare_campaign(
     raw = config_to_dict(config)
     config_toml = tomli_w.dumps(raw)
     raw.pop("dispersion", None)
+    nominal = nominal_values(config, dispersion)
+    check_samples_valid(raw, dispersion, nominal, str(config_path))
     return Campaign(
         raw=raw,
         dispersion=dispersion,
-        nominal=nominal_values(config, dispersion),
+        nominal=nominal,
         seed=config.stochastics.seed if seed is None else seed,
         trajectories=trajectories,
         config_toml=config_toml,

@@ -220,18 +220,48 @@ def check(
         )
 
 
+# The most altitudes of one `rtraj atmosphere` or `rtraj wind` (a 1 m step over 1000 km):
+# a CSV of some 100 MB written in about 15 s; a table of them is no use to read.
+MAX_ALTITUDES = 1_000_001
+
+
+def ladder(start: float, stop: float, step: float, options: tuple[str, str, str]) -> list[float]:
+    """Return the altitudes start, start + step, ... up to stop [m], or raise InputError.
+
+    options : how the command names start, stop and step (``--from``, ``--to``, ``--step``).
+    At most MAX_ALTITUDES, counted before any is made.
+    """
+    for name, value in zip(options, (start, stop, step)):
+        if not math.isfinite(value):
+            raise InputError(f"{name}: must be a finite number of metres, got {value:g}")
+    if step <= 0:
+        raise InputError(f"{options[2]}: must be > 0 m, got {step:g}")
+    if stop < start:
+        raise InputError(f"{options[1]} ({stop:g} m) must not be below {options[0]} ({start:g} m)")
+    span = (stop - start) / step
+    if span + 1 > MAX_ALTITUDES:
+        raise InputError(
+            f"{options[2]} {step:g}: gives {math.floor(span) + 1:,} altitudes from {start:g} to "
+            f"{stop:g} m; at most {MAX_ALTITUDES:,} (a step of at least "
+            f"{(stop - start) / (MAX_ALTITUDES - 1):.3g} m)"
+        )
+    count = math.floor(span + 1e-9) + 1
+    return [start + i * step for i in range(count)]
+
+
 def _altitudes(at: str | None, start: float, stop: float, step: float) -> list[float]:
     if at is not None:
         try:
-            return [float(item) for item in at.split(",") if item.strip()]
+            values = [float(item) for item in at.split(",") if item.strip()]
         except ValueError:
             raise InputError(f"--at {at!r}: expected comma-separated altitudes in metres, e.g. --at 0,1000,86000") from None
-    if step <= 0:
-        raise InputError(f"--step: must be > 0 m, got {step:g}")
-    if stop < start:
-        raise InputError(f"--to ({stop:g} m) must not be below --from ({start:g} m)")
-    count = math.floor((stop - start) / step + 1e-9) + 1
-    return [start + i * step for i in range(count)]
+        bad = [v for v in values if not math.isfinite(v)]
+        if bad:
+            raise InputError(f"--at: altitudes must be finite numbers of metres, got {bad[0]:g}")
+        if len(values) > MAX_ALTITUDES:
+            raise InputError(f"--at: {len(values):,} altitudes; at most {MAX_ALTITUDES:,}")
+        return values
+    return ladder(start, stop, step, ("--from", "--to", "--step"))
 
 
 @app.command()

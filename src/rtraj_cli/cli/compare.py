@@ -25,6 +25,11 @@ from rtraj_cli.io.reference_solution import COMPARABLE
 from rtraj_cli.io.references import FORMATS, read_reference
 from rtraj_cli.present.compare_views import comparison_tables, write_comparison_plots
 
+# The most points of an even --points grid: each compared quantity holds some ten arrays of
+# them, a million points some 80 MB per quantity; finer grids than the solutions' own
+# sample times add no information.
+MAX_POINTS = 1_000_000
+
 
 def _rail_length(config_toml: str) -> float | None:
     try:
@@ -66,7 +71,7 @@ def compare(
     points: Annotated[
         int,
         typer.Option(
-            "--points", help="Evenly spaced grid of N times; 0 = union of both files' times."
+            "--points", help="Evenly spaced grid of N times (2 to 1,000,000); 0 = union of both files' times."
         ),
     ] = 0,
     outdir: Annotated[
@@ -83,6 +88,10 @@ def compare(
 
     if format not in FORMATS:
         raise InputError(f"--format {format!r}: allowed: {', '.join(FORMATS)}")
+    if not (points == 0 or 2 <= points <= MAX_POINTS):
+        raise InputError(
+            f"--points {points}: must be 0 (the union of both files' times) or 2..{MAX_POINTS:,}"
+        )
     if tau not in TAU_CHOICES:
         raise InputError(f"--tau {tau!r}: allowed: {', '.join(TAU_CHOICES)}")
     stored = read_results(results)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import os
 from pathlib import Path
 from typing import Annotated
 
@@ -27,7 +29,7 @@ def montecarlo(
     config: Annotated[
         Path, typer.Argument(help="TOML configuration file with a [dispersion] table.")
     ],
-    samples: Annotated[int, typer.Option("-n", "--samples", help="Number of flights N.")],
+    samples: Annotated[int, typer.Option("-n", "--samples", help="Number of flights N (1 to 1,000,000).")],
     seed: Annotated[
         int | None,
         typer.Option(
@@ -39,7 +41,7 @@ def montecarlo(
         typer.Option(
             "--workers",
             "-w",
-            help="Worker processes [default: the machine's cores, or 1 when the campaign is too "
+            help="Worker processes, at most 4 per core [default: the machine's cores, or 1 when the campaign is too "
             "short for starting them to pay].",
         ),
     ] = None,
@@ -74,7 +76,7 @@ def montecarlo(
         typer.Option(
             "--flight-timeout",
             help="Stop a flight after this many seconds of computing time and record it as failed "
-            "(0: no limit) [default: 120].",
+            "(0 or inf: no limit; at most 1e6) [default: 120].",
         ),
     ] = None,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="Print nothing but errors.")] = False,
@@ -93,19 +95,13 @@ def montecarlo(
     from rtraj_cli.campaign.samples import FLIGHT_TIMEOUT_S, prepare_campaign
     from rtraj_cli.present.campaign_tables import statistics_tables
 
-    if samples < 1:
-        raise InputError(f"-n: the number of flights must be >= 1, got {samples}")
-    if seed is not None and seed < 0:
-        raise InputError(f"--seed: must be an integer >= 0, got {seed}")
-    if workers is not None and workers < 1:
-        raise InputError(f"--workers: must be >= 1, got {workers}")
-    if flight_timeout is not None and flight_timeout < 0:
-        raise InputError(f"--flight-timeout: must be >= 0 s (0: no limit), got {flight_timeout:g}")
+    check_campaign_options(samples, seed, workers, flight_timeout)
     if workers is not None and scheduler is not None:
         raise InputError(
             "--workers and --scheduler: give one; on a Dask cluster its workers fly the samples"
         )
-    limit = FLIGHT_TIMEOUT_S if flight_timeout is None else flight_timeout or None
+    limit = FLIGHT_TIMEOUT_S if flight_timeout is None else flight_timeout
+    limit = None if limit == 0 or math.isinf(limit) else limit
     path = _solver_path(solver, quiet)
     campaign = prepare_campaign(config, seed, trajectories, limit, path)
     stochastics = campaign.raw["stochastics"]
@@ -163,6 +159,33 @@ def montecarlo(
     say(
         f"Results in {target}/ ({outcome.flown} flights in {outcome.wall_time_s:.1f} s, {rate:.2f} flights/s)",
     )
+
+
+def check_campaign_options(
+    samples: int, seed: int | None, workers: int | None, flight_timeout: float | None
+) -> None:
+    """Raise InputError for an option out of its range, before anything is read or flown."""
+    from rtraj_cli.campaign.samples import MAX_FLIGHT_TIMEOUT_S, MAX_SAMPLES, max_workers
+
+    if not 1 <= samples <= MAX_SAMPLES:
+        raise InputError(
+            f"-n {samples}: the number of flights must be 1..{MAX_SAMPLES:,} (samples.parquet is "
+            f"merged in memory); for more, run several campaigns with other --seed values"
+        )
+    if seed is not None and seed < 0:
+        raise InputError(f"--seed: must be an integer >= 0, got {seed}")
+    if workers is not None and not 1 <= workers <= max_workers():
+        raise InputError(
+            f"--workers {workers}: must be 1..{max_workers()} (4 per core of the "
+            f"{os.cpu_count() or 1} here; more processes only share the cores)"
+        )
+    if flight_timeout is not None and not (
+        0 <= flight_timeout <= MAX_FLIGHT_TIMEOUT_S or flight_timeout == math.inf
+    ):
+        raise InputError(
+            f"--flight-timeout {flight_timeout:g}: must be 0..{MAX_FLIGHT_TIMEOUT_S:g} s of "
+            "computing time per flight, or 0 or inf for no limit"
+        )
 
 
 def _solver_path(solver: str, quiet: bool) -> str:

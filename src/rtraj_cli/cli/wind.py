@@ -35,6 +35,7 @@ def wind(
     csv: Annotated[Path | None, typer.Option("--csv", help="Also write the profile as a CSV file.")] = None,
 ):
     """The wind and atmosphere profile the flight will use (after reading its [wind] file)."""
+    from rtraj_cli.cli.app import ladder
     from rtraj_cli.io.results import write_atomic
     from rtraj_cli.vehicle.config_files import load_config
     from rtraj_cli.vehicle.model import build_model
@@ -46,11 +47,9 @@ def wind(
     if step is not None or top is not None:
         step = 100.0 if step is None else step
         last = top if top is not None else (weather.top if weather.top is not None else 10_000.0)
-        if not step > 0:
-            raise InputError(f"--step: must be > 0 m, got {step:g}")
         if not last >= 0:
             raise InputError(f"--to: must be >= 0 m above the site, got {last:g}")
-        altitudes = [i * step for i in range(math.floor(last / step + 1e-9) + 1)]
+        altitudes = ladder(0.0, last, step, ("the site", "--to", "--step"))
     else:
         altitudes = profile_altitudes(weather)
     rows = profile_rows(weather, altitudes, site.elevation, site.radius, site.temperature_offset, site.x_heading)

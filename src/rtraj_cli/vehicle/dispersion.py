@@ -34,6 +34,8 @@ from rtraj_cli.vehicle.config import SECTIONS, STAGE_PATH, Config
 NOT_DISPERSIBLE_SECTIONS = ("solver", "display")
 # The stochastic force's seed of each sample is drawn, not configured.
 STOCHASTIC_SEED_BOUND = 2**63 - 1
+# A normal draw beyond this many standard deviations does not happen in any campaign.
+DRAW_SPAN_SIGMA = 40.0
 
 
 def _is_float(annotation: Any) -> bool:
@@ -60,7 +62,8 @@ def dispersible_keys() -> list[str]:
 class Distribution(BaseModel):
     """One input's distribution: ``normal`` (a standard deviation) or ``uniform`` (bounds)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # inf and NaN make every draw of the key infinite or NaN: every sample would fail
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     normal: float | None = None  # standard deviation, in the key's unit
     mean: float | None = None  # of the normal; the nominal value when left out
@@ -72,6 +75,8 @@ class Distribution(BaseModel):
             raise ValueError("give one distribution: { normal = STD } or { uniform = [LOW, HIGH] }")
         if self.normal is not None and not self.normal >= 0.0:
             raise ValueError(f"the standard deviation must be >= 0, got {self.normal:g}")
+        if self.normal is not None and not math.isfinite(DRAW_SPAN_SIGMA * self.normal):
+            raise ValueError(f"the standard deviation {self.normal:g} is too large: draws would overflow")
         if self.uniform is not None:
             low, high = self.uniform
             if not low <= high:
@@ -82,6 +87,8 @@ class Distribution(BaseModel):
                 raise ValueError(
                     "mean goes with normal; a uniform distribution is set by its bounds"
                 )
+            if not math.isfinite(high - low):
+                raise ValueError(f"uniform bounds [{low:g}, {high:g}] too far apart: draws would overflow")
         return self
 
     def draw(self, rng: np.random.Generator, nominal: float) -> float:
@@ -243,3 +250,36 @@ def apply_sample(raw: dict, values: dict[str, float], stochastic_seed: int) -> d
         sample[section_name][key] = value
     sample["stochastics"] = {**raw.get("stochastics", {}), "seed": stochastic_seed}
     return sample
+
+
+def check_samples_valid(raw: dict, dispersion: Dispersion, nominal: dict[str, float], source: str) -> None:
+    """Raise InputError when a dispersion would make (nearly) every sample invalid.
+
+    A normal's mean, or a uniform's bounds and middle, are set into the nominal
+    configuration one key at a time and validated: a normal about an invalid mean fails in
+    half its samples or more, a uniform invalid at both ends and the middle in all of them,
+    so the campaign is refused before it flies (exit 2), not reported failed after.
+    """
+    from rtraj_cli.vehicle.config_files import validate_config
+
+    for path, distribution in dispersion.entries:
+        if distribution.normal is not None:
+            if distribution.mean is None:
+                continue  # about the nominal value, which is valid
+            trials = [distribution.mean]
+        else:
+            low, high = distribution.uniform
+            trials = [low, 0.5 * (low + high), high]
+        errors = []
+        for value in trials:
+            try:
+                validate_config(apply_sample(raw, {path: value}, 0), "")
+            except InputError as error:
+                errors.append((value, str(error).removeprefix(": ")))
+        if len(errors) == len(trials):
+            value, message = errors[0]
+            what = "its mean is" if distribution.normal is not None else "its bounds and middle are"
+            raise InputError(
+                f'{source}: [dispersion] "{path}": (nearly) every sample would be invalid, as '
+                f"{what}: at {value:g}: {message}"
+            )
