@@ -8,7 +8,6 @@ help and table headers, one-line usage errors, no raw matplotlib warnings).
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import signal
@@ -240,3 +239,365 @@ def test_a_dispersion_no_sample_can_fly_exits_2_before_flying(tmp_path, spec, na
     assert not (tmp_path / "mc").exists()
     if "every sample" not in names[0]:  # the table's own values: rtraj check says so too
         one_line_error(invoke("check", config), "stage1.thrust_scale", *names)
+
+
+# --- kind 1: output paths checked before any computation ------------------------------------
+
+
+@pytest.fixture
+def no_solve(monkeypatch):
+    """Make flying fail the test: the command must stop before."""
+    from rtraj_cli.flight import simulate
+
+    def solved(*args, **kwargs):
+        raise AssertionError("the flight was solved before the output path was checked")
+
+    monkeypatch.setattr(simulate, "simulate", solved)
+
+
+def a_file(tmp_path: Path) -> Path:
+    path = tmp_path / "a_file.txt"
+    path.write_text("mine\n")
+    return path
+
+
+OUTPUT_CASES = {
+    "run -o FILE": lambda t, f: (["run", ONE_STAGE, "-o", a_file(t)], a_file(t)),
+    "run -o FILE/under": lambda t, f: (["run", ONE_STAGE, "-o", a_file(t) / "out"], a_file(t)),
+    "montecarlo -o FILE": lambda t, f: (["montecarlo", campaign_config(t), "-n", "2", "-o", a_file(t)], a_file(t)),
+    "montecarlo -o FILE/under": lambda t, f: (
+        ["montecarlo", campaign_config(t), "-n", "2", "-o", a_file(t) / "mc"], a_file(t)),
+    "plot -o FILE": lambda t, f: (["plot", f, "-o", a_file(t)], a_file(t)),
+    "compare -o FILE/under": lambda t, f: (["compare", f, f, "-o", a_file(t) / "c"], a_file(t)),
+    "table --csv DIR": lambda t, f: (["table", f, "--csv", t], t),
+    "table --csv FILE/under": lambda t, f: (["table", f, "--csv", a_file(t) / "x.csv"], a_file(t)),
+    "atmosphere --csv DIR": lambda t, f: (["atmosphere", "--csv", t], t),
+    "wind --csv FILE/under": lambda t, f: (["wind", ONE_STAGE, "--csv", a_file(t) / "w.csv"], a_file(t)),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", sorted(OUTPUT_CASES))
+def test_a_bad_output_path_exits_2_naming_it_before_any_work(case, flight, tmp_path, no_solve):
+    args, named = OUTPUT_CASES[case](tmp_path, flight)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    one_line_error(invoke(*args), named)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before, "nothing written"
+    if (tmp_path / "a_file.txt").exists():
+        assert (tmp_path / "a_file.txt").read_text() == "mine\n"
+
+
+def test_a_read_only_output_directory_exits_2_before_flying(tmp_path, monkeypatch, no_solve):
+    # tests run as root, whom chmod does not stop: os.access answers as for another user
+    from rtraj_cli.io import output_paths
+
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    real = output_paths.writable
+    monkeypatch.setattr(output_paths, "writable", lambda path: Path(path) != locked and real(path))
+    one_line_error(invoke("run", ONE_STAGE, "-o", locked), str(locked), "not writable")
+    one_line_error(invoke("run", ONE_STAGE, "-o", locked / "new"), str(locked), "not writable")
+    one_line_error(invoke("atmosphere", "--csv", locked / "a.csv"), str(locked), "not writable")
+
+
+def copy_flight(flight: Path, directory: Path) -> Path:
+    import shutil
+
+    shutil.copytree(flight, directory)
+    return directory
+
+
+def test_an_entry_of_the_set_that_is_not_rtrajs_exits_2(flight, tmp_path, no_solve):
+    out = copy_flight(flight, tmp_path / "out")
+    (out / "summary.json").unlink()
+    (out / "summary.json").mkdir()
+    one_line_error(invoke("run", ONE_STAGE, "-o", out), str(out / "summary.json"), "directory")
+    assert (out / "summary.json").is_dir()
+    (out / "summary.json").rmdir()
+    (out / "plots").mkdir()
+    (out / "plots" / "my_sketch.pdf").write_text("mine")
+    one_line_error(invoke("run", ONE_STAGE, "-o", out, "--plots"), str(out / "plots"), "my_sketch.pdf")
+    assert (out / "plots" / "my_sketch.pdf").read_text() == "mine"
+
+
+# --- kind 2: a result set replaced as a whole ------------------------------------------------
+
+
+def run_set(directory: Path) -> dict[str, bytes]:
+    """Return rtraj run's files in a directory by name (their bytes)."""
+    return {name: (directory / name).read_bytes() for name in RESULT_FILES if (directory / name).exists()}
+
+
+def hidden(*directories: Path) -> list[str]:
+    """Return the hidden entries (temporaries) in the directories, recursively."""
+    return [str(p) for d in directories if d.exists() for p in d.rglob(".*")]
+
+
+@pytest.fixture
+def old_set(flight, tmp_path) -> tuple[Path, dict[str, bytes]]:
+    """A result directory holding an earlier flight's set, its plots and a user's file."""
+    out = copy_flight(flight, tmp_path / "results" / "flight")
+    result = invoke("plot", out)
+    assert result.exit_code == 0, result.output
+    (out / "notes.txt").write_text("my notes\n")
+    return out, run_set(out)
+
+
+NEW_FLIGHT = ("--set", "launch_site.elevation_m=1500")
+
+
+def test_a_rerun_replaces_the_set_and_keeps_the_users_files(old_set):
+    out, before = old_set
+    result = invoke("run", ONE_STAGE, "-o", out, "-q", *NEW_FLIGHT)
+    assert result.exit_code == 0, result.output
+    after = run_set(out)
+    assert sorted(after) == RESULT_FILES and after["summary.json"] != before["summary.json"]
+    assert not (out / "plots").exists(), "the plots of the earlier flight went with it"
+    assert (out / "notes.txt").read_text() == "my notes\n"
+    assert not hidden(out.parent)
+
+
+def test_a_rerun_into_a_directory_of_results_only_swaps_it_whole(old_set):
+    out, before = old_set
+    (out / "notes.txt").unlink()
+    result = invoke("run", ONE_STAGE, "-o", out, "-q", "--plots", *NEW_FLIGHT)
+    assert result.exit_code == 0, result.output
+    assert run_set(out)["summary.json"] != before["summary.json"]
+    assert sorted(p.name for p in (out / "plots").iterdir()) == sorted(
+        p.name for p in (out / "plots").glob("*.png")
+    ) and (out / "plots" / "altitude.png").exists()
+    assert not hidden(out.parent)
+
+
+def test_an_interruption_while_writing_leaves_the_old_set(old_set, monkeypatch):
+    from rtraj_cli.io import results
+
+    out, before = old_set
+    real = results.write_atomic
+
+    def interrupted(path, write):
+        real(path, write)
+        if path.name == "trajectory.parquet":  # the moment of the mixed set of issue 10
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(results, "write_atomic", interrupted)
+    result = invoke("run", ONE_STAGE, "-o", out, "-q", *NEW_FLIGHT)
+    assert result.exit_code == 130
+    assert run_set(out) == before
+    assert (out / "plots" / "altitude.png").exists() and (out / "notes.txt").exists()
+    assert not hidden(out.parent)
+
+
+@pytest.mark.parametrize("users_file", [True, False])
+def test_a_failure_at_any_rename_of_the_swap_leaves_the_old_set(old_set, monkeypatch, users_file):
+    from rtraj_cli.io import result_sets
+
+    out, before = old_set
+    if not users_file:
+        (out / "notes.txt").unlink()
+        monkeypatch.setattr(result_sets, "_exchange", lambda a, b: False)  # the two-rename path
+    real = os.rename
+    calls = []
+
+    def counted(source, destination):
+        calls.append(source)
+        if len(calls) == failing:
+            raise KeyboardInterrupt
+        real(source, destination)
+
+    monkeypatch.setattr(result_sets.os, "rename", counted)
+    for failing in range(1, 12):
+        calls.clear()
+        result = invoke("run", ONE_STAGE, "-o", out, "-q", *NEW_FLIGHT)
+        if result.exit_code == 0:  # fewer renames than `failing`: the swap went through
+            assert run_set(out)["summary.json"] != before["summary.json"]
+            break
+        assert result.exit_code == 130, result.output
+        assert run_set(out) == before, f"rename {failing}"
+        assert (out / "plots" / "altitude.png").exists()
+        assert not hidden(out.parent), f"rename {failing}"
+    else:
+        pytest.fail("the swap never completed")
+    assert failing > 1
+
+
+# `rtraj run` in a subprocess, stopped where a test wants: the write (or the swap's rename)
+# of the given name signals readiness by a file and waits
+STOPPING_RUN = """
+import os, pathlib, sys, time
+from rtraj_cli.io import result_sets, results
+ready, where, name = pathlib.Path(sys.argv[1]), sys.argv[2], sys.argv[3]
+def pause():
+    ready.write_text("ready")
+    time.sleep(60 if where == "write" else 3)  # a held signal does not end the sleep
+if where == "write":
+    real = results.write_atomic
+    def write_atomic(path, write):
+        real(path, write)
+        if path.name == name:
+            pause()
+    results.write_atomic = write_atomic
+else:
+    real_rename = os.rename
+    def rename(source, destination):
+        real_rename(source, destination)
+        if pathlib.Path(destination).name == name:
+            pause()
+    result_sets.os = type(os)("os")
+    result_sets.os.__dict__.update(os.__dict__)
+    result_sets.os.rename = rename
+from rtraj_cli.cli.app import main
+sys.argv = ["rtraj", *sys.argv[4:]]
+main()
+"""
+
+
+def stop_run(out: Path, tmp_path: Path, where: str, name: str, signum: int) -> subprocess.CompletedProcess:
+    ready = tmp_path / "ready"
+    ready.unlink(missing_ok=True)
+    args = [sys.executable, "-c", STOPPING_RUN, str(ready), where, name,
+            "run", str(ONE_STAGE), "-o", str(out), "-q", *NEW_FLIGHT]  # fmt: skip
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not ready.exists():
+            assert process.poll() is None, process.communicate()
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        process.send_signal(signum)
+        stdout, stderr = process.communicate(timeout=30)
+    finally:
+        process.kill()
+        process.wait()
+    assert "Traceback" not in stderr, stderr
+    return subprocess.CompletedProcess(args, process.returncode, stdout, stderr)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_while_writing_leaves_the_old_set_and_no_temporaries(old_set, tmp_path, signum):
+    out, before = old_set
+    done = stop_run(out, tmp_path, "write", "trajectory.parquet", signum)
+    assert done.returncode == 130, done.stderr
+    assert run_set(out) == before
+    assert (out / "plots" / "altitude.png").exists() and (out / "notes.txt").exists()
+    assert not hidden(out.parent)
+
+
+def test_a_signal_during_the_swap_is_held_until_the_new_set_is_whole(old_set, tmp_path):
+    out, before = old_set
+    # the user's notes.txt makes it the entry-by-entry swap; stop after the first move
+    done = stop_run(out, tmp_path, "rename", "config.toml", signal.SIGTERM)
+    assert done.returncode == 130, done.stderr
+    after = run_set(out)
+    assert sorted(after) == RESULT_FILES and after["summary.json"] != before["summary.json"]
+    assert not (out / "plots").exists() and (out / "notes.txt").exists()
+    assert not hidden(out.parent)
+
+
+def test_stale_temporaries_of_killed_runs_are_removed_and_live_ones_kept(old_set, tmp_path):
+    out, _ = old_set
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True, check=True).stdout.strip()  # fmt: skip
+    stale = [
+        out.parent / f".flight.rtraj-new-{dead}-0a1b",
+        out / f".trajectory.parquet.{dead}.k2j3h4.tmp",
+        out / ".summary.json.x8y7z6.tmp",  # named before the process id was in the name
+        out / f".rtraj-old-{dead}-ffff",
+    ]
+    for path in stale:
+        if path.suffix == ".tmp":
+            path.write_bytes(b"x" * 1000)
+        else:
+            path.mkdir()
+            (path / "trajectory.parquet").write_bytes(b"x")
+    live = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        running = out.parent / f".flight.rtraj-new-{live.pid}-0c0d"
+        running.mkdir()
+        result = invoke("run", ONE_STAGE, "-o", out, "-q", *NEW_FLIGHT)
+        assert result.exit_code == 0, result.output
+        assert [p for p in stale if p.exists()] == []
+        assert running.is_dir(), "the staging directory of a running process stays"
+        assert (out / "notes.txt").exists()
+    finally:
+        live.kill()
+        live.wait()
+
+
+# --- kind 3: a campaign never deletes what it did not write ----------------------------------
+
+
+def samples_of(directory: Path) -> list:
+    import pyarrow.parquet as pq
+
+    return pq.read_table(directory / "samples.parquet").column("apogee_m").to_pylist()
+
+
+MC = ("--solver", "reference", "--workers", "1", "-q")
+
+
+def test_a_campaign_keeps_a_users_trajectories_folder(tmp_path):
+    config = campaign_config(tmp_path)
+    out = tmp_path / "mc"
+    (out / "trajectories").mkdir(parents=True)
+    (out / "trajectories" / "my_flight.csv").write_text("t,z\n0,0\n")
+    result = invoke("montecarlo", config, "-n", "2", "-o", out, *MC)
+    assert result.exit_code == 0, result.output
+    assert (out / "trajectories" / "my_flight.csv").read_text() == "t,z\n0,0\n"
+    assert len(samples_of(out)) == 2
+    refused = invoke("montecarlo", config, "-n", "2", "-o", out, "--trajectories", *MC)
+    one_line_error(refused, str(out / "trajectories"), "my_flight.csv")
+    assert (out / "trajectories" / "my_flight.csv").exists()
+
+
+def test_a_new_campaign_replaces_the_earlier_ones_set_and_keeps_the_users_files(tmp_path):
+    config = campaign_config(tmp_path)
+    out = tmp_path / "mc"
+    first = invoke("montecarlo", config, "-n", "3", "--seed", "1", "-o", out, "--trajectories", *MC)
+    assert first.exit_code == 0, first.output
+    assert invoke("plot", out).exit_code == 0
+    (out / "notes.txt").write_text("mine")
+    old = samples_of(out)
+    second = invoke("montecarlo", config, "-n", "2", "--seed", "2", "-o", out, *MC)
+    assert second.exit_code == 0, second.output
+    assert samples_of(out) != old[:2] and len(samples_of(out)) == 2
+    assert not (out / "trajectories").exists(), "the earlier campaign's trajectories went with it"
+    assert not (out / "plots").exists()
+    assert (out / "notes.txt").read_text() == "mine"
+    assert not hidden(out) and not hidden(tmp_path)
+
+
+def test_an_interrupted_campaign_leaves_the_earlier_set_and_resume_completes(tmp_path, monkeypatch):
+    from rtraj_cli.campaign import store
+
+    config = campaign_config(tmp_path)
+    out = tmp_path / "mc"
+    assert invoke("montecarlo", config, "-n", "3", "--seed", "1", "-o", out, *MC).exit_code == 0
+    old = (out / "samples.parquet").read_bytes()
+    real = store.CampaignStore.install
+
+    def interrupted(self, samples, text):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(store.CampaignStore, "install", interrupted)
+    stopped = invoke("montecarlo", config, "-n", "2", "--seed", "2", "-o", out, "--trajectories", *MC)
+    assert stopped.exit_code == 130, stopped.output
+    assert (out / "samples.parquet").read_bytes() == old, "the earlier campaign is intact"
+    assert not (out / "trajectories").exists()
+    monkeypatch.setattr(store.CampaignStore, "install", real)
+    resumed = invoke("montecarlo", config, "-n", "2", "--seed", "2", "-o", out, "--trajectories", "--resume", *MC)
+    assert resumed.exit_code == 0, resumed.output
+    fresh = tmp_path / "fresh"
+    assert invoke("montecarlo", config, "-n", "2", "--seed", "2", "-o", fresh, "--trajectories", *MC).exit_code == 0
+    assert samples_of(out) == samples_of(fresh)
+    assert sorted(p.name for p in (out / "trajectories").iterdir()) == ["sample=0", "sample=1"]
+    assert not (out / ".parts").exists()
+
+
+def test_resume_extending_a_finished_campaign_keeps_its_trajectories(tmp_path):
+    config = campaign_config(tmp_path)
+    out = tmp_path / "mc"
+    assert invoke("montecarlo", config, "-n", "2", "-o", out, "--trajectories", *MC).exit_code == 0
+    result = invoke("montecarlo", config, "-n", "3", "-o", out, "--trajectories", "--resume", *MC)
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (out / "trajectories").iterdir()) == ["sample=0", "sample=1", "sample=2"]
+    assert len(samples_of(out)) == 3

@@ -29,7 +29,7 @@ from rtraj_cli.campaign.samples import Campaign
 from rtraj_cli.campaign.statistics import campaign_statistics
 from rtraj_cli.campaign.store import CampaignStore
 from rtraj_cli.errors import InputError, RtrajError
-from rtraj_cli.io.results import DISPERSION_FILE, SAMPLES_FILE, read_json, write_atomic
+from rtraj_cli.io.results import DISPERSION_FILE, SAMPLES_FILE, read_json
 
 
 class CampaignInterrupted(RtrajError):
@@ -94,9 +94,13 @@ def run_campaign(
         ) from None
     samples = store.finish(n)
     statistics = campaign_statistics(samples, campaign)
-    text = json.dumps(statistics, indent=2) + "\n"
-    write_atomic(store.outdir / DISPERSION_FILE, lambda p: p.write_text(text))
-    store.clean_up()
+    try:
+        store.install(samples, json.dumps(statistics, indent=2) + "\n")
+    except KeyboardInterrupt:
+        raise CampaignInterrupted(
+            f"interrupted: the {n} samples are kept in {store.parts}; run the same command "
+            "with --resume to write the results"
+        ) from None
     return CampaignOutcome(
         samples, statistics, len(store.done) - resumed, time.perf_counter() - started
     )

@@ -1,9 +1,12 @@
 """A campaign's output directory: the part files, the manifest and the merged samples.parquet.
 
 Every finished chunk of samples is written at once, atomically, as a Parquet part file in
-``OUTDIR/.parts/``, so an interruption loses only the flights in progress, and ``--resume``
-flies only the samples that have no part. On completion the parts are merged, sorted by
-sample index, into ``samples.parquet``.
+``OUTDIR/.parts/`` (its trajectories in ``.parts/trajectories/``), so an interruption
+loses only the flights in progress, and ``--resume`` flies only the samples that have no
+part. On completion the parts are merged, sorted by sample index, into samples.parquet,
+and the campaign's set (samples.parquet, dispersion.json, trajectories/) replaces the one
+in OUTDIR as a whole (``rtraj_cli.io.result_sets``): until then an earlier campaign's
+results stay as they were, and nothing in OUTDIR that rtraj did not write is touched.
 """
 
 from __future__ import annotations
@@ -20,11 +23,31 @@ from rtraj_cli import __version__
 from rtraj_cli.campaign.samples import RESULT_COLUMNS, Campaign, SampleResult
 from rtraj_cli.columns import TRAJECTORY_UNITS
 from rtraj_cli.errors import InputError
-from rtraj_cli.io.results import DISPERSION_FILE, SAMPLES_FILE, arrow_table, write_atomic
+from rtraj_cli.io.result_sets import ResultSet, SetSpec
+from rtraj_cli.io.results import (
+    DISPERSION_FILE,
+    PLOT_SET,
+    PLOTS_DIR,
+    SAMPLES_FILE,
+    arrow_table,
+    read_json,
+    write_atomic,
+)
 
 PARTS_DIR = ".parts"
 MANIFEST_FILE = "campaign.json"
 TRAJECTORIES_DIR = "trajectories"
+# The campaign's result set; its plots/ (rtraj plot) describe it, and go with it
+CAMPAIGN_SET = SetSpec(
+    files=(SAMPLES_FILE, DISPERSION_FILE),
+    dirs={
+        TRAJECTORIES_DIR: SetSpec(dirs={"sample=*": SetSpec(files=("trajectory.parquet",))}),
+        PLOTS_DIR: PLOT_SET,
+    },
+)
+# A campaign resumed over a finished one extends it: that one's samples are kept (stored
+# in the manifest, outside the keys that must agree)
+EXTENDS_KEY = "extends"
 
 
 def samples_schema(paths: list[str], result_columns: tuple[str, ...] = RESULT_COLUMNS) -> pa.Schema:
@@ -66,8 +89,12 @@ class CampaignStore:
         self._tables: list[pa.Table] = []
 
     def open(self, n: int, resume: bool) -> set[int]:
-        """Prepare the directory; return the sample indices already finished (on --resume)."""
+        """Prepare the directory; return the sample indices already finished (on --resume).
+
+        Nothing of an earlier campaign is removed here: its set is replaced at the end.
+        """
         samples = self.outdir / SAMPLES_FILE
+        extends = resume
         if not resume:
             if self.parts.exists():
                 count = len(list(self.parts.glob("part-*.parquet")))
@@ -75,23 +102,22 @@ class CampaignStore:
                     f"{self.outdir}: holds an unfinished campaign ({count} part files); continue "
                     f"it with --resume, or remove {self.parts} to start again"
                 )
-            for stale in (samples, self.outdir / DISPERSION_FILE):
-                stale.unlink(missing_ok=True)
-            shutil.rmtree(self.outdir / TRAJECTORIES_DIR, ignore_errors=True)
         else:
             if self.parts.exists():
-                self._check_manifest(self._read_manifest(), self.parts / MANIFEST_FILE)
+                stored = self._read_manifest()
+                self._check_manifest(stored, self.parts / MANIFEST_FILE)
+                extends = bool(stored.get(EXTENDS_KEY, True))
                 for temporary in self.parts.glob(".*.tmp"):
                     temporary.unlink()
                 self._tables += [
                     self._read(part) for part in sorted(self.parts.glob("part-*.parquet"))
                 ]
-            if samples.exists():
+            if extends and samples.exists():
                 # finished before; a larger -n extends it
                 table = self._read(samples)
-                metadata = pq.read_schema(samples).metadata or {}
-                self._check_manifest(json.loads(metadata.get(b"campaign", b"{}")), samples)
+                self._check_manifest(self._samples_manifest(samples), samples)
                 self._tables.append(table)
+        self.extends = extends
         for table in self._tables:
             self.done.update(table.column("sample").to_pylist())
             self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
@@ -103,19 +129,29 @@ class CampaignStore:
         self.parts.mkdir(parents=True, exist_ok=True)
         manifest = self.parts / MANIFEST_FILE
         if not manifest.exists():
-            write_atomic(
-                manifest, lambda p: p.write_text(json.dumps(self.manifest, indent=2) + "\n")
-            )
+            text = json.dumps({**self.manifest, EXTENDS_KEY: extends}, indent=2) + "\n"
+            write_atomic(manifest, lambda p: p.write_text(text))
         return set(self.done)
 
     def _read_manifest(self) -> dict:
         path = self.parts / MANIFEST_FILE
         try:
-            return json.loads(path.read_text())
-        except (FileNotFoundError, json.JSONDecodeError):
+            stored = read_json(path)
+        except InputError as error:
+            raise InputError(f"{error}; remove {self.parts} to start again") from None
+        if not isinstance(stored, dict):
             raise InputError(
-                f"{path}: missing or unreadable; remove {self.parts} to start again"
-            ) from None
+                f"{path}: not a campaign manifest (a JSON object); remove {self.parts} to start again"
+            )
+        return stored
+
+    def _samples_manifest(self, samples: Path) -> dict:
+        try:
+            metadata = pq.read_schema(samples).metadata or {}
+            stored = json.loads(metadata.get(b"campaign", b"{}"))
+        except (pa.ArrowInvalid, OSError, ValueError) as error:
+            raise InputError(f"{samples}: not a campaign's samples.parquet ({error})") from None
+        return stored if isinstance(stored, dict) else {}
 
     def _check_manifest(self, stored: dict, where: Path) -> None:
         differs = [key for key, value in self.manifest.items() if stored.get(key) != value]
@@ -149,7 +185,7 @@ class CampaignStore:
                     TRAJECTORY_UNITS,
                     {"rtraj_version": __version__, "sample": str(index)},
                 )
-                path = self.outdir / TRAJECTORIES_DIR / f"sample={index}" / "trajectory.parquet"
+                path = self.parts / TRAJECTORIES_DIR / f"sample={index}" / "trajectory.parquet"
                 write_atomic(path, lambda p, t=table: pq.write_table(t, p))
         table = pa.Table.from_pylist([result.row for result in results], schema=self.schema)
         first = min(result.row["sample"] for result in results)
@@ -175,10 +211,27 @@ class CampaignStore:
             "samples": str(n),
             "campaign": json.dumps(self.manifest),
         }
-        table = table.replace_schema_metadata(metadata)
-        write_atomic(self.outdir / SAMPLES_FILE, lambda p: pq.write_table(table, p))
-        return table
+        return table.replace_schema_metadata(metadata)
 
-    def clean_up(self) -> None:
-        """Remove the part files once samples.parquet and dispersion.json are written."""
+    def install(self, samples: pa.Table, dispersion_text: str) -> None:
+        """Replace the campaign set in OUTDIR by this campaign's, then remove the parts.
+
+        The set is staged beside the parts: samples.parquet, dispersion.json and the
+        trajectories flown by this run (moved, not copied); a campaign that extends a
+        finished one adds its trajectories to that one's.
+        """
+        merge = (TRAJECTORIES_DIR,) if self.extends else ()
+        with ResultSet(self.outdir, CAMPAIGN_SET, merge=merge) as result_set:
+            staging = result_set.staging
+            write_atomic(staging / SAMPLES_FILE, lambda p: pq.write_table(samples, p))
+            write_atomic(staging / DISPERSION_FILE, lambda p: p.write_text(dispersion_text))
+            flown = self.parts / TRAJECTORIES_DIR
+            if flown.is_dir():
+                flown.rename(staging / TRAJECTORIES_DIR)
+            try:
+                result_set.commit()
+            except BaseException:
+                if (staging / TRAJECTORIES_DIR).is_dir():  # back, for --resume
+                    (staging / TRAJECTORIES_DIR).rename(flown)
+                raise
         shutil.rmtree(self.parts, ignore_errors=True)

@@ -18,7 +18,7 @@ from typer.core import TyperGroup
 from rtraj_cli import __version__
 from rtraj_cli.cli.compare import register as register_compare_command
 from rtraj_cli.cli.console import DEBUG, reports_errors, say, stderr, warn
-from rtraj_cli.cli.display import print_table, show_after_run
+from rtraj_cli.cli.display import print_plot_index, print_table, show_after_run, stage_run_plots
 from rtraj_cli.cli.display import register as register_display_commands
 from rtraj_cli.cli.montecarlo import register as register_montecarlo_command
 from rtraj_cli.cli.motor import register as register_motor_command
@@ -133,7 +133,9 @@ def run(
 ):
     """Simulate one flight and write trajectory.parquet, events.parquet, summary.json, config.toml."""
     from rtraj_cli.flight.simulate import simulate
-    from rtraj_cli.io.results import write_results
+    from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.result_sets import ResultSet
+    from rtraj_cli.io.results import PLOTS_DIR, RUN_SET, write_results
     from rtraj_cli.present.run_tables import summary_tables
     from rtraj_cli.vehicle.config_files import config_to_dict, load_config
     from rtraj_cli.vehicle.model import build_model
@@ -144,7 +146,13 @@ def run(
         if seed < 0:
             raise InputError(f"--seed: must be an integer >= 0, got {seed}")
         settings.append(f"stochastics.seed={seed}")
+    option = "-o" if outdir is not None else "the output directory"
+    target = check_output_dir(outdir if outdir is not None else Path("results") / config.stem, option)
     cfg = load_config(config, settings)
+    switches = {key: value for key, value in (("sample_table", table), ("plots", plots)) if value is not None}
+    display = cfg.display.model_copy(update=switches)
+    writes = [*RUN_SET.files, *([PLOTS_DIR] if display.plots else [])]
+    check_output_dir(target, option, RUN_SET, writes)
     model = build_model(cfg)
     if solver not in ("reference", "compiled"):
         raise InputError(f"--solver: must be reference or compiled, got {solver!r}")
@@ -171,21 +179,24 @@ def run(
             results = simulate(model, progress=progress)
     solve_time = time.perf_counter() - solve_started
     results.summary["solver"]["wall_time_s"] = solve_time
-    target = outdir if outdir is not None else Path("results") / config.stem
-    write_results(target, results, config_to_dict(cfg))
-    switches = {key: value for key, value in (("sample_table", table), ("plots", plots)) if value is not None}
-    display = cfg.display.model_copy(update=switches)
+    with ResultSet(target, RUN_SET) as result_set:  # the old set stays until the new is whole
+        write_results(result_set.staging, results, config_to_dict(cfg))
+        plotted = stage_run_plots(result_set.staging, display, quiet=quiet or as_json)
+        result_set.commit()
     if as_json:
         print(json.dumps(results.summary))
     if not quiet:
         for warning in results.summary["warnings"]:
             warn(warning)
+    tables_only = display.model_copy(update={"plots": False})
     if as_json or quiet:
-        show_after_run(target, display, quiet=True)  # plots still written when switched on
         return
     for summary_table in summary_tables(results.summary, results.events):
         print_table(summary_table)
-    show_after_run(target, display, quiet=False)
+    show_after_run(target, tables_only, quiet=False)
+    if plotted:
+        paths, seconds = plotted
+        print_plot_index([target / PLOTS_DIR / path.name for path in paths], target / PLOTS_DIR, seconds)
     if cfg.display.runtime:
         say(
             f"Results in {target}/ (solve {solve_time * 1000:.0f} ms, total {time.perf_counter() - started:.2f} s)",
@@ -276,10 +287,13 @@ def atmosphere(
     csv: Annotated[Path | None, typer.Option("--csv", help="Write a CSV file instead of a table.")] = None,
 ):
     """The model atmosphere and gravity (the seed's atmos) at geometric altitudes above sea level."""
+    from rtraj_cli.io.output_paths import check_output_file
     from rtraj_cli.io.results import write_atomic
     from rtraj_cli.physics.atmosphere import air_properties
     from rtraj_cli.physics.gravity import earth_radius, gravity, sea_level_gravity
 
+    if csv is not None:
+        check_output_file(csv, "--csv")
     if not -90.0 <= latitude <= 90.0:
         raise InputError(f"--latitude: must be within -90..90 deg, got {latitude:g}")
     lat = math.radians(latitude)

@@ -84,7 +84,9 @@ def compare(
 ):
     """Compare a result with another program's solution: the seed's §3.4 metrics, table, Parquet, plots."""
     from rtraj_cli import __version__
-    from rtraj_cli.io.results import read_results
+    from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.result_sets import ResultSet
+    from rtraj_cli.io.results import COMPARE_SET, read_results
 
     if format not in FORMATS:
         raise InputError(f"--format {format!r}: allowed: {', '.join(FORMATS)}")
@@ -94,6 +96,9 @@ def compare(
         )
     if tau not in TAU_CHOICES:
         raise InputError(f"--tau {tau!r}: allowed: {', '.join(TAU_CHOICES)}")
+    target = outdir if outdir is not None else results / "compare"
+    check_output_dir(target, "-o" if outdir is not None else "the comparison directory", COMPARE_SET,
+                     COMPARE_SET.files[:1])  # fmt: skip
     stored = read_results(results)
     rtraj = solution_from_results(stored)
     ref = read_reference(reference, format)
@@ -106,7 +111,6 @@ def compare(
             f"{reference}: {len(ref.unknown_columns)} column(s) with no rtraj equivalent, not "
             f"compared: {', '.join(ref.unknown_columns)}"
         )
-    target = outdir if outdir is not None else results / "compare"
     metadata = {
         "rtraj_version": __version__,
         "results": str(results),
@@ -114,8 +118,10 @@ def compare(
         "reference_format": ref.format,
         "tau": tau,
     }
-    write_comparison_parquet(target, comparison, metadata)
-    write_comparison_plots(target, comparison, metadata)
+    with ResultSet(target, COMPARE_SET) as result_set:  # no figure of another comparison stays
+        write_comparison_parquet(result_set.staging, comparison, metadata)
+        write_comparison_plots(result_set.staging, comparison, metadata)
+        result_set.commit()
     if as_json:
         print(json.dumps(comparison_json(comparison, tau)))
         return

@@ -17,6 +17,7 @@ from rich.table import Table
 from rtraj_cli.cli.console import reports_errors, say, stdout, warn
 from rtraj_cli.columns import LAST_SEQUENCE
 from rtraj_cli.errors import InputError
+from rtraj_cli.io.result_sets import ResultSet
 
 if TYPE_CHECKING:
     from rtraj_cli.vehicle.sections import DisplaySettings
@@ -124,6 +125,10 @@ def table(
     if len(chosen) > 1:
         raise InputError(f"{' and '.join(chosen)}: choose one table")
     mode = chosen[0] if chosen else "--sample"
+    if csv is not None:
+        from rtraj_cli.io.output_paths import check_output_file
+
+        check_output_file(csv, "--csv")
     if mode == "--events":
         if csv is not None:
             raise InputError("--csv: writes the sample or full table, not --events")
@@ -169,17 +174,23 @@ def plot(
     ] = None,
 ):
     """PNG plots of a flight (sequence boundaries marked on every time plot) or of a Monte Carlo campaign."""
-    from rtraj_cli.io.results import is_campaign, read_results
+    from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.results import PLOT_SET, is_campaign, read_results
     from rtraj_cli.present.tables import parse_angle_unit, parse_sequences
 
     target = outdir if outdir is not None else results / "plots"
+    check_output_dir(target, "-o" if outdir is not None else "the plot directory", PLOT_SET, PLOT_SET.files)
     if is_campaign(results):
         from rtraj_cli.present import (
             campaign_plots,  # with the solver (scipy): only for campaigns
         )
 
         started = time.perf_counter()
-        paths = campaign_plots.write_campaign_plots(results, target)
+        samples, statistics = campaign_plots.read_campaign(results)
+        with ResultSet(target, PLOT_SET) as result_set:
+            staged = campaign_plots.write_figures(samples, statistics, result_set.staging)
+            result_set.commit()
+        paths = [target / path.name for path in staged]
         print_plot_index(paths, target, time.perf_counter() - started, campaign_plots.FIGURES)
         return
     span = parse_sequences(sequences)
@@ -192,11 +203,25 @@ def _span_text(span: tuple[int, int]) -> str:
     return f"{span[0]}:{span[1]}" if span[0] != span[1] else str(span[0])
 
 
-def _write_plots(stored, target: Path, span: tuple[int, int], unit: str, quiet: bool) -> list[Path]:
+def write_plot_set(stored, target: Path, span: tuple[int, int], unit: str) -> list[Path]:
+    """Write a flight's figures as a set replacing those at ``target``; return their paths.
+
+    When none of the sequences occurred nothing is written and the figures there stay.
+    """
+    from rtraj_cli.io.results import PLOT_SET
     from rtraj_cli.present.plots import write_plots
 
+    with ResultSet(target, PLOT_SET) as result_set:
+        staged = write_plots(stored, result_set.staging, span, unit)
+        if not staged:
+            return []
+        result_set.commit()
+    return [target / path.name for path in staged]
+
+
+def _write_plots(stored, target: Path, span: tuple[int, int], unit: str, quiet: bool) -> list[Path]:
     started = time.perf_counter()
-    paths = write_plots(stored, target, span, unit)
+    paths = write_plot_set(stored, target, span, unit)
     if not paths:
         if not quiet:
             shown = span if span[1] < LAST_SEQUENCE else stored.clip(span)
@@ -205,6 +230,31 @@ def _write_plots(stored, target: Path, span: tuple[int, int], unit: str, quiet: 
     if not quiet:
         print_plot_index(paths, target, time.perf_counter() - started)
     return paths
+
+
+def stage_run_plots(directory: Path, display: DisplaySettings, quiet: bool) -> tuple[list[Path], float] | None:
+    """Write the plots of ``rtraj run`` (display.plots) into ``directory/plots``, the staged set.
+
+    Return the paths written and the seconds taken, or None when plots are off or none
+    of display.plot_sequences occurred (said on stderr unless ``quiet``).
+    """
+    from rtraj_cli.io.results import PLOTS_DIR, read_results
+    from rtraj_cli.present import tables
+    from rtraj_cli.present.plots import write_plots
+
+    if not display.plots:
+        return None
+    started = time.perf_counter()
+    unit = tables.parse_angle_unit(display.angle_unit, "display.angle_unit")
+    span = tables.parse_sequences(display.plot_sequences, "display.plot_sequences")
+    stored = read_results(directory)
+    paths = write_plots(stored, Path(directory) / PLOTS_DIR, span, unit)
+    if not paths:
+        if not quiet:
+            shown = span if span[1] < LAST_SEQUENCE else stored.clip(span)
+            warn(f"sequences {_span_text(shown)} did not occur in this flight; no plots written")
+        return None
+    return paths, time.perf_counter() - started
 
 
 def show_after_run(outdir: Path, display: DisplaySettings, quiet: bool) -> None:

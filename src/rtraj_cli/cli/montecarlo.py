@@ -93,6 +93,9 @@ def montecarlo(
     from rtraj_cli.campaign.executors import default_workers
     from rtraj_cli.campaign.run import run_campaign
     from rtraj_cli.campaign.samples import FLIGHT_TIMEOUT_S, prepare_campaign
+    from rtraj_cli.campaign.store import CAMPAIGN_SET, TRAJECTORIES_DIR
+    from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.results import DISPERSION_FILE, SAMPLES_FILE
     from rtraj_cli.present.campaign_tables import statistics_tables
 
     check_campaign_options(samples, seed, workers, flight_timeout)
@@ -100,6 +103,13 @@ def montecarlo(
         raise InputError(
             "--workers and --scheduler: give one; on a Dask cluster its workers fly the samples"
         )
+    target = outdir if outdir is not None else Path("results") / f"{config.stem}-montecarlo"
+    check_output_dir(
+        target,
+        "-o" if outdir is not None else "the output directory",
+        CAMPAIGN_SET,
+        [SAMPLES_FILE, DISPERSION_FILE, *([TRAJECTORIES_DIR] if trajectories else [])],
+    )
     limit = FLIGHT_TIMEOUT_S if flight_timeout is None else flight_timeout
     limit = None if limit == 0 or math.isinf(limit) else limit
     path = _solver_path(solver, quiet)
@@ -111,7 +121,6 @@ def montecarlo(
             f"{config}: nothing varies between the samples: the [dispersion] table is empty "
             "and the stochastic force is off ([stochastics] enabled, bound)"
         )
-    target = outdir if outdir is not None else Path("results") / f"{config.stem}-montecarlo"
     if workers is None and scheduler is None:
         workers = default_workers(path, samples)
     if scheduler:

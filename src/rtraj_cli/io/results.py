@@ -1,8 +1,8 @@
 """Result files of ``rtraj run``: written atomically, read back by table, plot and compare.
 
-Each file is written to a temporary name in the output directory and renamed over
-its final name, so an interrupted run leaves either the old file or the new one,
-never half of one.
+Each file is written to a temporary name and renamed over its final name, so an
+interrupted write leaves either the old file or the new one, never half of one; a whole
+result set is written aside and swapped in (``rtraj_cli.io.result_sets``, the sets below).
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ import tomli_w
 from rtraj_cli import __version__
 from rtraj_cli.columns import EVENT_UNITS, TRAJECTORY_UNITS
 from rtraj_cli.errors import InputError
+from rtraj_cli.io.result_sets import SetSpec
 
 if TYPE_CHECKING:
     from rtraj_cli.flight.characteristics import FlightResults
@@ -35,6 +36,22 @@ CONFIG_FILE = "config.toml"
 # rtraj montecarlo's (rtraj_cli.campaign.store, rtraj_cli.campaign.run)
 SAMPLES_FILE = "samples.parquet"
 DISPERSION_FILE = "dispersion.json"
+PLOTS_DIR = "plots"
+COMPARE_DIR = "compare"
+# The figures of `rtraj plot` (present.plots.FIGURES and present.campaign_plots.FIGURES,
+# tested to agree): a plots/ directory holding only these is rtraj's to replace.
+PLOT_NAMES = (
+    "altitude", "downrange", "trajectory_3d", "speed", "forces", "vehicle", "angles", "wind",
+    "atmosphere", "landing", "apogee_histogram", "convergence",
+)  # fmt: skip
+PLOT_SET = SetSpec(files=tuple(f"{name}.png" for name in PLOT_NAMES))
+COMPARE_SET = SetSpec(files=("comparison.parquet", "compare_*.png"))
+# rtraj run's set; the plots and comparison of an earlier flight are part of it, so that
+# none is left beside the results of another
+RUN_SET = SetSpec(
+    files=(TRAJECTORY_FILE, EVENTS_FILE, SUMMARY_FILE, CONFIG_FILE),
+    dirs={PLOTS_DIR: PLOT_SET, COMPARE_DIR: COMPARE_SET},
+)
 
 
 def is_campaign(directory: str | Path) -> bool:
@@ -45,7 +62,8 @@ def is_campaign(directory: str | Path) -> bool:
 def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     """Write a file through ``write(temporary_path)``, then rename it over ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # the process id in the name tells a later run whether it is a stale one (result_sets)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
     os.close(handle)
     # mkstemp creates the file private (0600); results are ordinary files, so honour the umask
     umask = os.umask(0)

@@ -186,11 +186,16 @@ def write_campaign_plots(directory: str | Path, outdir: str | Path | None = None
     """
     samples, statistics = read_campaign(directory)
     outdir = Path(directory) / "plots" if outdir is None else Path(outdir)
+    return write_figures(samples, statistics, outdir)
+
+
+def write_figures(samples: pa.Table, statistics: dict, outdir: Path) -> list[Path]:
+    """Write every figure of FIGURES of a campaign's samples into ``outdir``; return the paths."""
     paths = []
     with drawing():
         for name, (make, _) in FIGURES.items():
             drawn = make(samples, statistics)
-            path = outdir / f"{name}.png"
+            path = Path(outdir) / f"{name}.png"
             write_atomic(path, lambda p, f=drawn: f.savefig(p, format="png", dpi=DPI))
             paths.append(path)
     return paths
