@@ -601,3 +601,112 @@ def test_resume_extending_a_finished_campaign_keeps_its_trajectories(tmp_path):
     assert result.exit_code == 0, result.output
     assert sorted(p.name for p in (out / "trajectories").iterdir()) == ["sample=0", "sample=1", "sample=2"]
     assert len(samples_of(out)) == 3
+
+
+# --- kind 4: corrupt or odd inputs to the readers: one line naming the file ------------------
+
+BINARY = b"\x89PNG\r\n\x1a\n\x00\xff\xfe binary"
+
+
+def spoil(directory: Path, name: str, how: str) -> Path:
+    """Replace a file of a result directory by a binary file, a JSON array or a directory."""
+    path = directory / name
+    path.unlink()
+    if how == "binary":
+        path.write_bytes(BINARY)
+    elif how == "array":
+        path.write_text("[1, 2, 3]\n")
+    else:
+        path.mkdir()
+    return path
+
+
+@pytest.mark.parametrize(
+    "name, how",
+    [
+        ("summary.json", "binary"), ("summary.json", "array"), ("summary.json", "directory"),
+        ("trajectory.parquet", "binary"), ("trajectory.parquet", "directory"),
+        ("events.parquet", "binary"), ("events.parquet", "directory"),
+    ],
+)  # fmt: skip
+@pytest.mark.parametrize("command", ["table", "plot", "compare"])
+def test_a_corrupt_result_file_exits_2_naming_it(flight, tmp_path, name, how, command):
+    out = copy_flight(flight, tmp_path / "out")
+    path = spoil(out, name, how)
+    args = {"table": ["table", out], "plot": ["plot", out, "-o", tmp_path / "p"],
+            "compare": ["compare", out, flight, "-o", tmp_path / "c"]}[command]  # fmt: skip
+    one_line_error(invoke(*args), str(path))
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory) -> tuple[Path, Path]:
+    directory = tmp_path_factory.mktemp("campaign")
+    config = campaign_config(directory)
+    out = directory / "mc"
+    result = invoke("montecarlo", config, "-n", "2", "-o", out, *MC)
+    assert result.exit_code == 0, result.output
+    return config, out
+
+
+@pytest.mark.parametrize("name, how", [("dispersion.json", "array"), ("dispersion.json", "binary"),
+                                       ("samples.parquet", "binary"), ("samples.parquet", "directory")])  # fmt: skip
+def test_a_corrupt_campaign_file_exits_2_naming_it(campaign, tmp_path, name, how):
+    _, finished = campaign
+    out = copy_flight(finished, tmp_path / "mc")
+    path = spoil(out, name, how)
+    one_line_error(invoke("plot", out, "-o", tmp_path / "p"), str(path))
+
+
+@pytest.mark.parametrize("content", [BINARY, b"[1, 2]", b"3", b"{\"seed\": "])
+def test_a_corrupt_campaign_manifest_on_resume_exits_2_naming_it(campaign, tmp_path, content):
+    config, _ = campaign
+    out = tmp_path / "mc"
+    (out / ".parts").mkdir(parents=True)
+    (out / ".parts" / "campaign.json").write_bytes(content)
+    result = invoke("montecarlo", config, "-n", "2", "-o", out, "--resume", *MC)
+    one_line_error(result, str(out / ".parts" / "campaign.json"))
+
+
+def odd_paths(tmp_path: Path) -> dict[str, Path]:
+    loop = tmp_path / "loop.toml"
+    os.symlink(loop, loop)  # a link to itself: ELOOP
+    directory = tmp_path / "a_directory.toml"
+    directory.mkdir()
+    return {
+        "loop": loop,
+        "too long": tmp_path / ("x" * 300 + ".toml"),  # ENAMETOOLONG
+        "directory": directory,
+        "binary": (tmp_path / "binary.toml", (tmp_path / "binary.toml").write_bytes(BINARY))[0],
+    }
+
+
+@pytest.mark.parametrize("kind", ["loop", "too long", "directory", "binary"])
+@pytest.mark.parametrize("command", ["run", "check", "wind", "montecarlo", "motor", "table", "plot", "compare"])
+def test_an_odd_input_path_exits_2_naming_it(flight, tmp_path, command, kind):
+    path = odd_paths(tmp_path)[kind]
+    if command in ("table", "plot") and kind == "directory":
+        pytest.skip("a directory is what these read")
+    args = {
+        "run": ["run", path, "-o", tmp_path / "out"], "check": ["check", path], "wind": ["wind", path],
+        "montecarlo": ["montecarlo", path, "-n", "2", "-o", tmp_path / "mc"], "motor": ["motor", path],
+        "table": ["table", path], "plot": ["plot", path, "-o", tmp_path / "p"],
+        "compare": ["compare", flight, path, "-o", tmp_path / "c"],
+    }[command]  # fmt: skip
+    one_line_error(invoke(*args), path.name[:40])
+
+
+def test_the_plot_set_names_every_figure_rtraj_draws():
+    from rtraj_cli.io.results import PLOT_NAMES
+    from rtraj_cli.present import campaign_plots, plots
+
+    assert sorted(PLOT_NAMES) == sorted([*plots.FIGURES, *campaign_plots.FIGURES])
+
+
+def test_an_os_error_nothing_foresaw_is_one_line_naming_the_file(tmp_path, monkeypatch):
+    from rtraj_cli.vehicle import config_files
+
+    def full(path, *args, **kwargs):
+        raise OSError(28, "No space left on device", str(tmp_path / "x"))
+
+    monkeypatch.setattr(config_files, "load_config", full)
+    one_line_error(invoke("check", ONE_STAGE), str(tmp_path / "x"), "No space left on device")

@@ -110,13 +110,18 @@ def read_campaign(directory: str | Path) -> tuple[pa.Table, dict]:
     """Return samples.parquet and dispersion.json of a campaign directory, or raise InputError."""
     directory = Path(directory)
     try:
+        if (directory / SAMPLES_FILE).is_dir():
+            raise InputError(f"{directory / SAMPLES_FILE}: is a directory, not a Parquet file")
         samples = pq.read_table(directory / SAMPLES_FILE)
     except FileNotFoundError:
         raise InputError(
             f"{directory / SAMPLES_FILE}: not found; is this an `rtraj montecarlo` directory?"
         ) from None
-    except (pa.ArrowInvalid, OSError) as error:
+    except (pa.ArrowException, OSError) as error:
         raise InputError(
             f"{directory / SAMPLES_FILE}: not a readable Parquet file ({error})"
         ) from None
-    return samples, read_json(directory / DISPERSION_FILE)
+    missing = [name for name in ("sample", "status") if name not in samples.column_names]
+    if missing:
+        raise InputError(f"{directory / SAMPLES_FILE}: not a campaign's samples (no column {missing[0]})")
+    return samples, read_json(directory / DISPERSION_FILE, dict)

@@ -136,7 +136,7 @@ class CampaignStore:
     def _read_manifest(self) -> dict:
         path = self.parts / MANIFEST_FILE
         try:
-            stored = read_json(path)
+            stored = read_json(path, dict)
         except InputError as error:
             raise InputError(f"{error}; remove {self.parts} to start again") from None
         if not isinstance(stored, dict):
@@ -166,8 +166,10 @@ class CampaignStore:
 
     def _read(self, path: Path) -> pa.Table:
         try:
+            if path.is_dir():
+                raise InputError(f"{path}: is a directory, not a Parquet file; remove it to fly its samples again")
             table = pq.read_table(path)
-        except (pa.ArrowInvalid, OSError) as error:
+        except (pa.ArrowException, OSError) as error:
             raise InputError(
                 f"{path}: not a readable Parquet file ({error}); remove it to fly its samples again"
             ) from None

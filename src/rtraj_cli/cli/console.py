@@ -28,6 +28,15 @@ def reports_errors(command):
                 raise
             stderr.print(f"rtraj: error: {error}", markup=False, highlight=False, soft_wrap=True)
             raise typer.Exit(error.exit_code) from None
+        except OSError as error:
+            # a path the readers' own checks did not foresee (a name too long, a loop of
+            # links, a full disk): still one line naming the file, exit 2
+            if DEBUG["enabled"]:
+                raise
+            where = error.filename if error.filename is not None else "a file"
+            stderr.print(f"rtraj: error: {where}: {error.strerror or error}", markup=False,
+                         highlight=False, soft_wrap=True)  # fmt: skip
+            raise typer.Exit(2) from None
 
     return wrapper
 

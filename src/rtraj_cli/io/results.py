@@ -56,7 +56,10 @@ RUN_SET = SetSpec(
 
 def is_campaign(directory: str | Path) -> bool:
     """Return whether a directory holds a Monte Carlo campaign (it has samples.parquet)."""
-    return (Path(directory) / SAMPLES_FILE).is_file()
+    try:
+        return (Path(directory) / SAMPLES_FILE).exists()
+    except OSError:  # a name too long: the reader says so
+        return False
 
 
 def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
@@ -182,36 +185,64 @@ class StoredResults:
 
 def _read_table(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str], dict]:
     try:
+        if path.is_dir():  # pyarrow would read a directory as a dataset
+            raise InputError(f"{path}: is a directory, not a Parquet file")
         table = pq.read_table(path)
     except FileNotFoundError:
         raise InputError(f"{path}: not found; is this an `rtraj run` result directory?") from None
-    except (pa.ArrowInvalid, OSError) as error:
+    except (pa.ArrowException, OSError) as error:
         raise InputError(f"{path}: not a readable Parquet file ({error})") from None
-    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
-    columns = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
-    metadata = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
+    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode(errors="replace") for f in table.schema}
+    try:
+        columns = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+    except (pa.ArrowException, ValueError) as error:
+        raise InputError(f"{path}: columns rtraj cannot read ({error})") from None
+    metadata = {
+        k.decode(errors="replace"): v.decode(errors="replace")
+        for k, v in (table.schema.metadata or {}).items()
+    }
     return columns, units, metadata
 
 
-def read_json(path: Path):
-    """Return a JSON file's content, or raise InputError naming the file."""
+def read_json(path: Path, kind: type | None = None):
+    """Return a JSON file's content, or raise InputError naming the file.
+
+    kind : the type the content must have (dict: a JSON object), if any.
+    """
     try:
-        return json.loads(path.read_text())
+        text = Path(path).read_bytes().decode("utf-8-sig")
+        content = json.loads(text)
     except FileNotFoundError:
         raise InputError(f"{path}: not found") from None
-    except json.JSONDecodeError as error:
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a directory, not a JSON file") from None
+    except OSError as error:
+        raise InputError(f"{path}: cannot read the file ({error.strerror or error})") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not a JSON text file (not UTF-8 text)") from None
+    except (json.JSONDecodeError, RecursionError) as error:
         raise InputError(f"{path}: not valid JSON ({error})") from None
+    if kind is dict and not isinstance(content, dict):
+        raise InputError(f"{path}: expected a JSON object {{...}}, got a {type(content).__name__}")
+    return content
 
 
 def read_results(directory: str | Path) -> StoredResults:
     """Return the results stored in an ``rtraj run`` output directory, or raise InputError."""
     directory = Path(directory)
-    if not directory.is_dir():
+    try:
+        is_directory = directory.is_dir()
+    except OSError as error:  # a name too long
+        raise InputError(f"{directory}: {error.strerror or error}") from None
+    if not is_directory:
         raise InputError(f"{directory}: not a directory of rtraj results")
     trajectory, units, metadata = _read_table(directory / TRAJECTORY_FILE)
     missing = [name for name in TRAJECTORY_UNITS if name not in trajectory]
     if missing:
         raise InputError(f"{directory / TRAJECTORY_FILE}: missing columns {', '.join(missing)}")
     events, _, _ = _read_table(directory / EVENTS_FILE)
-    summary = read_json(directory / SUMMARY_FILE)
+    missing = [name for name in ("seq", "name", "t") if name not in events]
+    if missing:
+        raise InputError(f"{directory / EVENTS_FILE}: missing columns {', '.join(missing)}")
+    summary = read_json(directory / SUMMARY_FILE, dict)
     return StoredResults(directory, trajectory, units, events, summary, metadata.get("config", ""))

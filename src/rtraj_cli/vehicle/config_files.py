@@ -196,6 +196,8 @@ def read_raw_config(path: str | Path) -> dict:
         raise InputError(f"{path}: configuration file not found") from None
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as error:
         raise InputError(f"{path}: cannot read the configuration ({error.__class__.__name__})") from None
+    except OSError as error:  # a loop of symbolic links, a name too long, an I/O error
+        raise InputError(f"{path}: cannot read the configuration ({error.strerror or error})") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -223,7 +225,11 @@ def load_config(path: str | Path, overrides: tuple[str, ...] | list[str] = ()) -
     """
     path = Path(path)
     raw = read_raw_config(path)
-    _resolve_paths(raw, path.resolve().parent)
+    try:
+        base = path.resolve().parent
+    except (OSError, RuntimeError) as error:  # RuntimeError: a symbolic-link loop (Python < 3.13)
+        raise InputError(f"{path}: cannot resolve the configuration's directory ({error})") from None
+    _resolve_paths(raw, base)
     for text in overrides:
         key_path, value = _parse_override(text)
         _apply_override(raw, key_path, value, text)
