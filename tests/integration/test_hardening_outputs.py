@@ -710,3 +710,21 @@ def test_an_os_error_nothing_foresaw_is_one_line_naming_the_file(tmp_path, monke
 
     monkeypatch.setattr(config_files, "load_config", full)
     one_line_error(invoke("check", ONE_STAGE), str(tmp_path / "x"), "No space left on device")
+
+
+def test_a_users_hidden_tmp_file_is_not_taken_for_a_temporary(old_set):
+    out, _ = old_set
+    (out / "notes.txt").unlink()
+    (out / ".draft.tmp").write_text("mine")
+    result = invoke("run", ONE_STAGE, "-o", out, "-q", *NEW_FLIGHT)
+    assert result.exit_code == 0, result.output
+    assert (out / ".draft.tmp").read_text() == "mine"
+
+
+def test_a_directory_swapped_whole_keeps_its_permissions(old_set):
+    out, _ = old_set
+    (out / "notes.txt").unlink()
+    out.chmod(0o750)
+    result = invoke("run", ONE_STAGE, "-o", out, "-q", *NEW_FLIGHT)
+    assert result.exit_code == 0, result.output
+    assert out.stat().st_mode & 0o777 == 0o750

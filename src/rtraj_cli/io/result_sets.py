@@ -30,6 +30,7 @@ import re
 import secrets
 import shutil
 import signal
+import stat
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,9 +59,16 @@ class SetSpec:
         return None
 
 
-def is_temporary(name: str) -> bool:
-    """Return whether an entry's name is one of rtraj's temporaries (staging or .tmp)."""
-    return bool(_STAGING.match(name) or (name.startswith(".") and name.endswith(".tmp")))
+def is_temporary(name: str, spec: SetSpec | None = None) -> bool:
+    """Return whether an entry's name is one of rtraj's temporaries in a directory of ``spec``.
+
+    A staging directory, or write_atomic's ``.FILE.PID.XXXX.tmp`` of a file of the set
+    (a user's own ``.notes.tmp`` is not rtraj's).
+    """
+    if _STAGING.match(name):
+        return True
+    temporary = _TEMPORARY.match(name)
+    return bool(temporary and spec is not None and spec.entry(temporary["name"]) == "file")
 
 
 def foreign_entries(path: Path, kind: str | SetSpec | None) -> list[str]:
@@ -75,7 +83,7 @@ def foreign_entries(path: Path, kind: str | SetSpec | None) -> list[str]:
         return [f"{path} is a file"]
     found = []
     for child in sorted(path.iterdir()):
-        if is_temporary(child.name):
+        if is_temporary(child.name, kind):
             continue
         child_kind = kind.entry(child.name)
         found += foreign_entries(child, child_kind) if child_kind else [f"{child} is not rtraj's"]
@@ -226,6 +234,8 @@ class ResultSet:
                     and not self.merge
                     and only_ours(self.target, self.spec)
                 ):
+                    # the directory itself is replaced: keep its permissions
+                    os.chmod(self.staging, stat.S_IMODE(self.target.stat().st_mode))
                     if _exchange(self.staging, self.target):
                         old = self.staging  # the exchange left the old set there
                     else:
@@ -258,7 +268,7 @@ class ResultSet:
             new_names = {child.name for child in self.staging.iterdir()}
             for entry in sorted(self.target.iterdir()):
                 kind = self.spec.entry(entry.name)
-                if kind is None or is_temporary(entry.name):
+                if kind is None or is_temporary(entry.name, self.spec):
                     continue
                 if entry.name in self.merge and entry.name in new_names:
                     continue
