@@ -728,3 +728,32 @@ def test_a_directory_swapped_whole_keeps_its_permissions(old_set):
     result = invoke("run", ONE_STAGE, "-o", out, "-q", *NEW_FLIGHT)
     assert result.exit_code == 0, result.output
     assert out.stat().st_mode & 0o777 == 0o750
+
+
+def test_sigterm_during_a_campaign_keeps_the_earlier_set_and_resume_completes(campaign, tmp_path):
+    config, finished = campaign
+    out = copy_flight(finished, tmp_path / "mc")
+    before = (out / "samples.parquet").read_bytes()
+    args = [sys.executable, "-m", "rtraj_cli", "montecarlo", str(config), "-n", "60", "--seed", "5",
+            "-o", str(out), "--trajectories", "--solver", "reference", "--workers", "1", "-q"]  # fmt: skip
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not list((out / ".parts").glob("part-*.parquet")):
+            assert process.poll() is None, process.communicate()
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        process.send_signal(signal.SIGTERM)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        process.kill()
+        process.wait()
+    assert process.returncode == 130, stderr
+    assert "--resume" in stderr and "Traceback" not in stderr
+    assert (out / "samples.parquet").read_bytes() == before, "the earlier campaign is intact"
+    assert not (out / "trajectories").exists(), "the new flights' trajectories wait in .parts"
+    result = invoke("montecarlo", config, "-n", "60", "--seed", "5", "-o", out, "--trajectories",
+                    "--resume", *MC)  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert len(samples_of(out)) == 60 and len(list((out / "trajectories").iterdir())) == 60
+    assert not (out / ".parts").exists() and not hidden(out)
