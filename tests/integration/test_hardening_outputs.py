@@ -8,6 +8,7 @@ help and table headers, one-line usage errors, no raw matplotlib warnings).
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import signal
@@ -757,3 +758,22 @@ def test_sigterm_during_a_campaign_keeps_the_earlier_set_and_resume_completes(ca
     assert result.exit_code == 0, result.output
     assert len(samples_of(out)) == 60 and len(list((out / "trajectories").iterdir())) == 60
     assert not (out / ".parts").exists() and not hidden(out)
+
+
+@pytest.mark.parametrize(
+    "summary, key",
+    [
+        ({"sequences": 5}, "sequences"), ({"sequences": [{"id": "x"}]}, "sequences"),
+        ({"bodies": 3}, "bodies"), ({"bodies": [{"name": "stage1", "sequences": 4}]}, "bodies[0].sequences"),
+        ({"solver": 3}, "solver"), ({"solver": {"per_sequence": [{"sequence": 1, "steps": "a"}]}}, "per_sequence"),
+        ({"apogee_m": "high"}, "apogee_m"), ({"burnout_time_s": [1, "x"]}, "burnout_time_s"),
+        ({"warnings": 5}, "warnings"),
+    ],
+)  # fmt: skip
+@pytest.mark.parametrize("command", ["table", "table --solver-stats", "plot", "compare"])
+def test_a_summary_with_entries_of_the_wrong_type_exits_2_naming_the_key(flight, tmp_path, summary, key, command):
+    out = copy_flight(flight, tmp_path / "out")
+    (out / "summary.json").write_text(json.dumps(summary))
+    args = {"table": ["table", out], "table --solver-stats": ["table", out, "--solver-stats"],
+            "plot": ["plot", out, "-o", tmp_path / "p"], "compare": ["compare", flight, out, "-o", tmp_path / "c"]}
+    one_line_error(invoke(*args[command]), str(out / "summary.json"), key)

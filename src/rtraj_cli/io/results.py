@@ -227,6 +227,69 @@ def read_json(path: Path, kind: type | None = None):
     return content
 
 
+# The scalars of summary.json that tables and compare read: numbers, or null (did not occur)
+SUMMARY_SCALARS = (
+    "apogee_m", "apogee_time_s", "rail_exit_speed_m_s", "rail_exit_time_s", "max_speed_m_s",
+    "max_mach", "max_q_pa", "max_acceleration_m_s2", "drogue_descent_rate_m_s",
+    "main_descent_rate_m_s", "landing_x_m", "landing_y_m", "landing_range_m", "flight_time_s",
+)  # fmt: skip
+SUMMARY_PER_STAGE = ("burnout_altitude_m", "burnout_time_s", "burnout_speed_m_s", "delta_v_m_s")
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _summary_entries(value, where: str, key: str) -> list[dict]:
+    """Return a list of summary entries (sequences, bodies), each an object with an integer key."""
+    if not isinstance(value, list) or not all(isinstance(entry, dict) for entry in value):
+        raise InputError(f"{where}: expected a list of objects, got {json.dumps(value)[:60]}")
+    for entry in value:
+        if key in entry and not (isinstance(entry[key], int) and not isinstance(entry[key], bool)):
+            raise InputError(f"{where}: \"{key}\" must be an integer, got {json.dumps(entry[key])[:40]}")
+    return value
+
+
+def check_summary(summary: dict, path: Path) -> dict:
+    """Return a summary.json read back once its entries have the types rtraj reads, or raise.
+
+    A summary.json edited or written by something else must fail with one line naming the
+    key, not deep in a table or a comparison.
+    """
+    for key in SUMMARY_SCALARS:
+        if summary.get(key) is not None and not _is_number(summary[key]):
+            raise InputError(f"{path}: {key}: expected a number or null, got {json.dumps(summary[key])[:40]}")
+    for key in SUMMARY_PER_STAGE:
+        value = summary.get(key)
+        items = value.values() if isinstance(value, dict) else value
+        if value is not None and (
+            not isinstance(value, list | dict) or not all(v is None or _is_number(v) for v in items)
+        ):
+            raise InputError(f"{path}: {key}: expected a list or object of numbers, got {json.dumps(value)[:60]}")
+    if "sequences" in summary:
+        _summary_entries(summary["sequences"], f"{path}: sequences", "id")
+    if "bodies" in summary:
+        for number, body in enumerate(_summary_entries(summary["bodies"], f"{path}: bodies", "id")):
+            if "sequences" in body:
+                _summary_entries(body["sequences"], f"{path}: bodies[{number}].sequences", "id")
+    if "warnings" in summary and not (
+        isinstance(summary["warnings"], list) and all(isinstance(w, str) for w in summary["warnings"])
+    ):
+        raise InputError(f"{path}: warnings: expected a list of strings")
+    solver = summary.get("solver", {})
+    if not isinstance(solver, dict):
+        raise InputError(f"{path}: solver: expected an object, got {json.dumps(solver)[:40]}")
+    if "per_sequence" in solver:
+        entries = _summary_entries(solver["per_sequence"], f"{path}: solver.per_sequence", "sequence")
+        for entry in entries:
+            if "sequence" not in entry or any(
+                not (isinstance(entry[n], int) and not isinstance(entry[n], bool))
+                for n in ("steps", "nfev", "njev", "nlu") if n in entry
+            ):
+                raise InputError(f"{path}: solver.per_sequence: each entry needs an integer sequence and counts")
+    return summary
+
+
 def read_results(directory: str | Path) -> StoredResults:
     """Return the results stored in an ``rtraj run`` output directory, or raise InputError."""
     directory = Path(directory)
@@ -244,5 +307,5 @@ def read_results(directory: str | Path) -> StoredResults:
     missing = [name for name in ("seq", "name", "t") if name not in events]
     if missing:
         raise InputError(f"{directory / EVENTS_FILE}: missing columns {', '.join(missing)}")
-    summary = read_json(directory / SUMMARY_FILE, dict)
+    summary = check_summary(read_json(directory / SUMMARY_FILE, dict), directory / SUMMARY_FILE)
     return StoredResults(directory, trajectory, units, events, summary, metadata.get("config", ""))
