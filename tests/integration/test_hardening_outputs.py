@@ -777,3 +777,25 @@ def test_a_summary_with_entries_of_the_wrong_type_exits_2_naming_the_key(flight,
     args = {"table": ["table", out], "table --solver-stats": ["table", out, "--solver-stats"],
             "plot": ["plot", out, "-o", tmp_path / "p"], "compare": ["compare", flight, out, "-o", tmp_path / "c"]}
     one_line_error(invoke(*args[command]), str(out / "summary.json"), key)
+
+
+@pytest.mark.parametrize("content", ["{}", '{"landing": 3}', '{"statistics": []}'])
+def test_a_dispersion_json_of_another_shape_exits_2_naming_the_campaign(campaign, tmp_path, content):
+    _, finished = campaign
+    out = copy_flight(finished, tmp_path / "mc")
+    (out / "dispersion.json").write_text(content)
+    one_line_error(invoke("plot", out, "-o", tmp_path / "p"), str(out), "dispersion.json")
+    assert not (tmp_path / "p").exists()
+
+
+def test_a_trajectory_column_of_text_exits_2_naming_it(flight, tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out = copy_flight(flight, tmp_path / "out")
+    table = pq.read_table(out / "trajectory.parquet")
+    index = table.column_names.index("z")
+    table = table.set_column(index, pa.field("z", pa.string()), pa.array(["high"] * table.num_rows))
+    pq.write_table(table, out / "trajectory.parquet")
+    for args in (["table", out], ["plot", out, "-o", tmp_path / "p"], ["compare", flight, out]):
+        one_line_error(invoke(*args), str(out / "trajectory.parquet"), "column z")

@@ -188,7 +188,14 @@ def plot(
         started = time.perf_counter()
         samples, statistics = campaign_plots.read_campaign(results)
         with ResultSet(target, PLOT_SET) as result_set:
-            staged = campaign_plots.write_figures(samples, statistics, result_set.staging)
+            try:
+                staged = campaign_plots.write_figures(samples, statistics, result_set.staging)
+            except (KeyError, IndexError, TypeError, ValueError, AttributeError) as error:
+                # the figures only read the two files: what they miss is in the files
+                raise InputError(
+                    f"{results}: samples.parquet and dispersion.json are not what rtraj montecarlo "
+                    f"writes ({type(error).__name__}: {error}); run the campaign again"
+                ) from None
             result_set.commit()
         paths = [target / path.name for path in staged]
         print_plot_index(paths, target, time.perf_counter() - started, campaign_plots.FIGURES)

@@ -204,6 +204,14 @@ def _read_table(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str], dict
     return columns, units, metadata
 
 
+def _check_numeric(columns: dict[str, np.ndarray], names, path: Path) -> None:
+    """Raise InputError naming the first of the columns that does not hold numbers."""
+    for name in names:
+        values = columns[name]
+        if not (np.issubdtype(values.dtype, np.number) or np.issubdtype(values.dtype, np.bool_)):
+            raise InputError(f"{path}: column {name} holds {values.dtype} values, not numbers")
+
+
 def read_json(path: Path, kind: type | None = None):
     """Return a JSON file's content, or raise InputError naming the file.
 
@@ -303,9 +311,11 @@ def read_results(directory: str | Path) -> StoredResults:
     missing = [name for name in TRAJECTORY_UNITS if name not in trajectory]
     if missing:
         raise InputError(f"{directory / TRAJECTORY_FILE}: missing columns {', '.join(missing)}")
+    _check_numeric(trajectory, TRAJECTORY_UNITS, directory / TRAJECTORY_FILE)
     events, _, _ = _read_table(directory / EVENTS_FILE)
     missing = [name for name in ("seq", "name", "t") if name not in events]
     if missing:
         raise InputError(f"{directory / EVENTS_FILE}: missing columns {', '.join(missing)}")
+    _check_numeric(events, [name for name in EVENT_UNITS if name != "name" and name in events], directory / EVENTS_FILE)
     summary = check_summary(read_json(directory / SUMMARY_FILE, dict), directory / SUMMARY_FILE)
     return StoredResults(directory, trajectory, units, events, summary, metadata.get("config", ""))
