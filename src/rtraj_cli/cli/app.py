@@ -5,19 +5,20 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import signal
 import sys
 import time
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
 from rich.table import Table
+from typer.core import TyperGroup
 
 from rtraj_cli import __version__
 from rtraj_cli.cli.compare import register as register_compare_command
 from rtraj_cli.cli.console import DEBUG, reports_errors, say, stderr, warn
-from rtraj_cli.cli.display import print_table, show_after_run
+from rtraj_cli.cli.display import print_plot_index, print_table, show_after_run, stage_run_plots
 from rtraj_cli.cli.display import register as register_display_commands
 from rtraj_cli.cli.export import register as register_export_command
 from rtraj_cli.cli.montecarlo import register as register_montecarlo_command
@@ -27,9 +28,47 @@ from rtraj_cli.cli.report import register as register_report_command
 from rtraj_cli.cli.wind import register as register_wind_command
 from rtraj_cli.errors import FlightError, InputError
 
+# click's exception classes, from the click that typer runs on (a vendored copy in recent typer)
+_ClickException = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+
+
+class _OneLineErrors(TyperGroup):
+    """The rtraj group: a usage error (a missing argument, a bad option value) is one line.
+
+    typer draws such errors in a box over several lines; scripts and the spec notes (§3)
+    expect ``rtraj: error: ...`` on stderr and exit status 2, as for every other bad input.
+    """
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except _ClickException as error:
+            if not standalone_mode:
+                raise
+            if type(error).__name__ == "NoArgsIsHelpError":  # `rtraj` alone: the help, as asked
+                typer.echo(error.ctx.get_help())
+                sys.exit(0)
+            context = getattr(error, "ctx", None)
+            usage = f" ({context.get_usage()}; see {context.command_path} --help)" if context else ""
+            message = " ".join(error.format_message().split())
+            typer.echo(f"rtraj: error: {message}{usage}", err=True)
+            sys.exit(error.exit_code)
+        except typer.Abort:
+            if not standalone_mode:
+                raise
+            typer.echo("rtraj: error: interrupted", err=True)
+            sys.exit(130)
+        if not standalone_mode:
+            return code
+        sys.exit(code if isinstance(code, int) else 0)
+
+
 app = typer.Typer(
+    cls=_OneLineErrors,
     add_completion=False,
     no_args_is_help=True,
+    # help text as written: rich markup would drop "[m]" and "[default: ...]" from it
+    rich_markup_mode=None,
     help="Two-stage rocket trajectory simulation (3-DOF, seven flight sequences) from TOML configurations.",
 )
 def _version(value: bool):
@@ -71,7 +110,7 @@ def integration_progress(enabled: bool):
 def run(
     config: Annotated[Path, typer.Argument(help="TOML configuration file.")],
     outdir: Annotated[
-        Path | None, typer.Option("-o", "--outdir", help="Output directory \\[default: results/<config stem>].")
+        Path | None, typer.Option("-o", "--outdir", help="Output directory [default: results/<config stem>].")
     ] = None,
     overrides: Annotated[
         list[str] | None,
@@ -91,14 +130,16 @@ def run(
         typer.Option(
             "--solver",
             help="reference: scipy solve_ivp with solver.method (LSODA); compiled: the numba kernel "
-            "(pip install 'rtraj\\[fast]').",
+            "(pip install 'rtraj[fast]').",
         ),
     ] = "reference",
     report: Annotated[bool, typer.Option("--report", help=REPORT_HELP)] = False,
 ):
     """Simulate one flight and write trajectory.parquet, events.parquet, summary.json, config.toml."""
     from rtraj_cli.flight.simulate import simulate
-    from rtraj_cli.io.results import write_results
+    from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.result_sets import ResultSet
+    from rtraj_cli.io.results import PLOTS_DIR, RUN_SET, write_results
     from rtraj_cli.present.run_tables import summary_tables
     from rtraj_cli.vehicle.config_files import config_to_dict, load_config
     from rtraj_cli.vehicle.model import build_model
@@ -109,7 +150,13 @@ def run(
         if seed < 0:
             raise InputError(f"--seed: must be an integer >= 0, got {seed}")
         settings.append(f"stochastics.seed={seed}")
+    option = "-o" if outdir is not None else "the output directory"
+    target = check_output_dir(outdir if outdir is not None else Path("results") / config.stem, option)
     cfg = load_config(config, settings)
+    switches = {key: value for key, value in (("sample_table", table), ("plots", plots)) if value is not None}
+    display = cfg.display.model_copy(update=switches)
+    writes = [*RUN_SET.files, *([PLOTS_DIR] if display.plots else [])]
+    check_output_dir(target, option, RUN_SET, writes)
     model = build_model(cfg)
     if solver not in ("reference", "compiled"):
         raise InputError(f"--solver: must be reference or compiled, got {solver!r}")
@@ -136,23 +183,26 @@ def run(
             results = simulate(model, progress=progress)
     solve_time = time.perf_counter() - solve_started
     results.summary["solver"]["wall_time_s"] = solve_time
-    target = outdir if outdir is not None else Path("results") / config.stem
-    write_results(target, results, config_to_dict(cfg))
-    if report:
+    with ResultSet(target, RUN_SET) as result_set:  # the old set stays until the new is whole
+        write_results(result_set.staging, results, config_to_dict(cfg))
+        plotted = stage_run_plots(result_set.staging, display, quiet=quiet or as_json)
+        result_set.commit()
+    if report:  # after the swap: report.html is of the set (RUN_SET), so none of an earlier run stays
         report_after_run(target, quiet=quiet or as_json)
-    switches = {key: value for key, value in (("sample_table", table), ("plots", plots)) if value is not None}
-    display = cfg.display.model_copy(update=switches)
     if as_json:
         print(json.dumps(results.summary))
     if not quiet:
         for warning in results.summary["warnings"]:
             warn(warning)
+    tables_only = display.model_copy(update={"plots": False})
     if as_json or quiet:
-        show_after_run(target, display, quiet=True)  # plots still written when switched on
         return
     for summary_table in summary_tables(results.summary, results.events):
         print_table(summary_table)
-    show_after_run(target, display, quiet=False)
+    show_after_run(target, tables_only, quiet=False)
+    if plotted:
+        paths, seconds = plotted
+        print_plot_index([target / PLOTS_DIR / path.name for path in paths], target / PLOTS_DIR, seconds)
     if cfg.display.runtime:
         say(
             f"Results in {target}/ (solve {solve_time * 1000:.0f} ms, total {time.perf_counter() - started:.2f} s)",
@@ -187,18 +237,48 @@ def check(
         )
 
 
+# The most altitudes of one `rtraj atmosphere` or `rtraj wind` (a 1 m step over 1000 km):
+# a CSV of some 100 MB written in about 15 s; a table of them is no use to read.
+MAX_ALTITUDES = 1_000_001
+
+
+def ladder(start: float, stop: float, step: float, options: tuple[str, str, str]) -> list[float]:
+    """Return the altitudes start, start + step, ... up to stop [m], or raise InputError.
+
+    options : how the command names start, stop and step (``--from``, ``--to``, ``--step``).
+    At most MAX_ALTITUDES, counted before any is made.
+    """
+    for name, value in zip(options, (start, stop, step)):
+        if not math.isfinite(value):
+            raise InputError(f"{name}: must be a finite number of metres, got {value:g}")
+    if step <= 0:
+        raise InputError(f"{options[2]}: must be > 0 m, got {step:g}")
+    if stop < start:
+        raise InputError(f"{options[1]} ({stop:g} m) must not be below {options[0]} ({start:g} m)")
+    span = (stop - start) / step
+    if span + 1 > MAX_ALTITUDES:
+        raise InputError(
+            f"{options[2]} {step:g}: gives {math.floor(span) + 1:,} altitudes from {start:g} to "
+            f"{stop:g} m; at most {MAX_ALTITUDES:,} (a step of at least "
+            f"{(stop - start) / (MAX_ALTITUDES - 1):.3g} m)"
+        )
+    count = math.floor(span + 1e-9) + 1
+    return [start + i * step for i in range(count)]
+
+
 def _altitudes(at: str | None, start: float, stop: float, step: float) -> list[float]:
     if at is not None:
         try:
-            return [float(item) for item in at.split(",") if item.strip()]
+            values = [float(item) for item in at.split(",") if item.strip()]
         except ValueError:
             raise InputError(f"--at {at!r}: expected comma-separated altitudes in metres, e.g. --at 0,1000,86000") from None
-    if step <= 0:
-        raise InputError(f"--step: must be > 0 m, got {step:g}")
-    if stop < start:
-        raise InputError(f"--to ({stop:g} m) must not be below --from ({start:g} m)")
-    count = math.floor((stop - start) / step + 1e-9) + 1
-    return [start + i * step for i in range(count)]
+        bad = [v for v in values if not math.isfinite(v)]
+        if bad:
+            raise InputError(f"--at: altitudes must be finite numbers of metres, got {bad[0]:g}")
+        if len(values) > MAX_ALTITUDES:
+            raise InputError(f"--at: {len(values):,} altitudes; at most {MAX_ALTITUDES:,}")
+        return values
+    return ladder(start, stop, step, ("--from", "--to", "--step"))
 
 
 @app.command()
@@ -213,10 +293,13 @@ def atmosphere(
     csv: Annotated[Path | None, typer.Option("--csv", help="Write a CSV file instead of a table.")] = None,
 ):
     """The model atmosphere and gravity (the seed's atmos) at geometric altitudes above sea level."""
+    from rtraj_cli.io.output_paths import check_output_file
     from rtraj_cli.io.results import write_atomic
     from rtraj_cli.physics.atmosphere import air_properties
     from rtraj_cli.physics.gravity import earth_radius, gravity, sea_level_gravity
 
+    if csv is not None:
+        check_output_file(csv, "--csv")
     if not -90.0 <= latitude <= 90.0:
         raise InputError(f"--latitude: must be within -90..90 deg, got {latitude:g}")
     lat = math.radians(latitude)
@@ -238,7 +321,7 @@ def atmosphere(
         return
     table = Table(title=f"US 1976 atmosphere, latitude {latitude:g} deg, offset {offset:g} K", title_justify="left")
     for name in ("z [m]", "T [K]", "p [Pa]", "rho [kg/m^3]", "c [m/s]", "mu [Pa s]", "nu [m^2/s]", "g [m/s^2]"):
-        table.add_column(escape(name), justify="right")
+        table.add_column(name, justify="right")
     for row in rows:
         table.add_row(*(f"{v:.6g}" for v in row))
     print_table(table)
@@ -253,8 +336,15 @@ register_export_command(app)
 register_report_command(app)
 
 
+def _terminate(signum, frame):
+    # SIGTERM (a batch system's kill, a CI timeout) takes the path of Ctrl-C: the result set
+    # being written is removed and the old one kept (rtraj_cli.io.result_sets)
+    raise KeyboardInterrupt
+
+
 def main() -> None:
     """Entry point of the ``rtraj`` console script."""
+    signal.signal(signal.SIGTERM, _terminate)
     app()
 
 

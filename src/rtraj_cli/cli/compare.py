@@ -25,6 +25,11 @@ from rtraj_cli.io.reference_solution import COMPARABLE
 from rtraj_cli.io.references import FORMATS, read_reference
 from rtraj_cli.present.compare_views import comparison_tables, write_comparison_plots
 
+# The most points of an even --points grid: each compared quantity holds some ten arrays of
+# them, a million points some 80 MB per quantity; finer grids than the solutions' own
+# sample times add no information.
+MAX_POINTS = 1_000_000
+
 
 def _rail_length(config_toml: str) -> float | None:
     try:
@@ -66,7 +71,7 @@ def compare(
     points: Annotated[
         int,
         typer.Option(
-            "--points", help="Evenly spaced grid of N times; 0 = union of both files' times."
+            "--points", help="Evenly spaced grid of N times (2 to 1,000,000); 0 = union of both files' times."
         ),
     ] = 0,
     outdir: Annotated[
@@ -79,12 +84,21 @@ def compare(
 ):
     """Compare a result with another program's solution: the seed's §3.4 metrics, table, Parquet, plots."""
     from rtraj_cli import __version__
-    from rtraj_cli.io.results import read_results
+    from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.result_sets import ResultSet
+    from rtraj_cli.io.results import COMPARE_SET, read_results
 
     if format not in FORMATS:
         raise InputError(f"--format {format!r}: allowed: {', '.join(FORMATS)}")
+    if not (points == 0 or 2 <= points <= MAX_POINTS):
+        raise InputError(
+            f"--points {points}: must be 0 (the union of both files' times) or 2..{MAX_POINTS:,}"
+        )
     if tau not in TAU_CHOICES:
         raise InputError(f"--tau {tau!r}: allowed: {', '.join(TAU_CHOICES)}")
+    target = outdir if outdir is not None else results / "compare"
+    check_output_dir(target, "-o" if outdir is not None else "the comparison directory", COMPARE_SET,
+                     COMPARE_SET.files[:1])  # fmt: skip
     stored = read_results(results)
     rtraj = solution_from_results(stored)
     ref = read_reference(reference, format)
@@ -97,7 +111,6 @@ def compare(
             f"{reference}: {len(ref.unknown_columns)} column(s) with no rtraj equivalent, not "
             f"compared: {', '.join(ref.unknown_columns)}"
         )
-    target = outdir if outdir is not None else results / "compare"
     metadata = {
         "rtraj_version": __version__,
         "results": str(results),
@@ -105,8 +118,10 @@ def compare(
         "reference_format": ref.format,
         "tau": tau,
     }
-    write_comparison_parquet(target, comparison, metadata)
-    write_comparison_plots(target, comparison, metadata)
+    with ResultSet(target, COMPARE_SET) as result_set:  # no figure of another comparison stays
+        write_comparison_parquet(result_set.staging, comparison, metadata)
+        write_comparison_plots(result_set.staging, comparison, metadata)
+        result_set.commit()
     if as_json:
         print(json.dumps(comparison_json(comparison, tau)))
         return

@@ -9,8 +9,10 @@ from rich.console import Console
 
 from rtraj_cli.errors import RtrajError
 
-stdout = Console()
-stderr = Console(stderr=True)
+# No markup: rtraj prints units ("z [m]"), paths and file contents, in which rich would read
+# "[m]" or "[dispersion]" as a style and drop it; nothing rtraj prints is meant as markup.
+stdout = Console(markup=False)
+stderr = Console(stderr=True, markup=False)
 DEBUG = {"enabled": False}  # set by the --debug option
 
 
@@ -26,6 +28,15 @@ def reports_errors(command):
                 raise
             stderr.print(f"rtraj: error: {error}", markup=False, highlight=False, soft_wrap=True)
             raise typer.Exit(error.exit_code) from None
+        except OSError as error:
+            # a path the readers' own checks did not foresee (a name too long, a loop of
+            # links, a full disk): still one line naming the file, exit 2
+            if DEBUG["enabled"]:
+                raise
+            where = error.filename if error.filename is not None else "a file"
+            stderr.print(f"rtraj: error: {where}: {error.strerror or error}", markup=False,
+                         highlight=False, soft_wrap=True)  # fmt: skip
+            raise typer.Exit(2) from None
 
     return wrapper
 

@@ -38,7 +38,7 @@ def export(
     format: Annotated[str, typer.Option("--format", "-f", help="kml, geojson or csv.")],
     output: Annotated[
         Path | None,
-        typer.Option("-o", "--output", help="Output file \\[default: RESULTS/flight.<kml|geojson|csv>, "
+        typer.Option("-o", "--output", help="Output file [default: RESULTS/flight.<kml|geojson|csv>, "
                      "RESULTS/campaign.<...> for a campaign]."),
     ] = None,
 ):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import os
 from pathlib import Path
 from typing import Annotated
 
@@ -26,13 +28,13 @@ FAILURES_SHOWN = 3
 @reports_errors
 def montecarlo(
     config: Annotated[
-        Path, typer.Argument(help="TOML configuration file with a \\[dispersion] table.")
+        Path, typer.Argument(help="TOML configuration file with a [dispersion] table.")
     ],
-    samples: Annotated[int, typer.Option("-n", "--samples", help="Number of flights N.")],
+    samples: Annotated[int, typer.Option("-n", "--samples", help="Number of flights N (1 to 1,000,000).")],
     seed: Annotated[
         int | None,
         typer.Option(
-            "--seed", help="Campaign seed S \\[default: the configuration's stochastics.seed]."
+            "--seed", help="Campaign seed S [default: the configuration's stochastics.seed]."
         ),
     ] = None,
     workers: Annotated[
@@ -40,7 +42,7 @@ def montecarlo(
         typer.Option(
             "--workers",
             "-w",
-            help="Worker processes \\[default: the machine's cores, or 1 when the campaign is too "
+            help="Worker processes, at most 4 per core [default: the machine's cores, or 1 when the campaign is too "
             "short for starting them to pay].",
         ),
     ] = None,
@@ -53,7 +55,7 @@ def montecarlo(
     outdir: Annotated[
         Path | None,
         typer.Option(
-            "-o", "--outdir", help="Output directory \\[default: results/<config stem>-montecarlo]."
+            "-o", "--outdir", help="Output directory [default: results/<config stem>-montecarlo]."
         ),
     ] = None,
     trajectories: Annotated[
@@ -75,7 +77,7 @@ def montecarlo(
         typer.Option(
             "--flight-timeout",
             help="Stop a flight after this many seconds of computing time and record it as failed "
-            "(0: no limit) \\[default: 120].",
+            "(0 or inf: no limit; at most 1e6) [default: 120].",
         ),
     ] = None,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="Print nothing but errors.")] = False,
@@ -84,7 +86,7 @@ def montecarlo(
         typer.Option(
             "--solver",
             help="compiled: the numba kernel, about 50x faster; reference: scipy (flight.py); "
-            "auto: compiled when numba is installed \\[default: auto].",
+            "auto: compiled when numba is installed [default: auto].",
         ),
     ] = "auto",
     report: Annotated[bool, typer.Option("--report", help=REPORT_HELP)] = False,
@@ -93,21 +95,25 @@ def montecarlo(
     from rtraj_cli.campaign.executors import default_workers
     from rtraj_cli.campaign.run import run_campaign
     from rtraj_cli.campaign.samples import FLIGHT_TIMEOUT_S, prepare_campaign
+    from rtraj_cli.campaign.store import CAMPAIGN_SET, TRAJECTORIES_DIR
+    from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.results import DISPERSION_FILE, SAMPLES_FILE
     from rtraj_cli.present.campaign_tables import statistics_tables
 
-    if samples < 1:
-        raise InputError(f"-n: the number of flights must be >= 1, got {samples}")
-    if seed is not None and seed < 0:
-        raise InputError(f"--seed: must be an integer >= 0, got {seed}")
-    if workers is not None and workers < 1:
-        raise InputError(f"--workers: must be >= 1, got {workers}")
-    if flight_timeout is not None and flight_timeout < 0:
-        raise InputError(f"--flight-timeout: must be >= 0 s (0: no limit), got {flight_timeout:g}")
+    check_campaign_options(samples, seed, workers, flight_timeout)
     if workers is not None and scheduler is not None:
         raise InputError(
             "--workers and --scheduler: give one; on a Dask cluster its workers fly the samples"
         )
-    limit = FLIGHT_TIMEOUT_S if flight_timeout is None else flight_timeout or None
+    target = outdir if outdir is not None else Path("results") / f"{config.stem}-montecarlo"
+    check_output_dir(
+        target,
+        "-o" if outdir is not None else "the output directory",
+        CAMPAIGN_SET,
+        [SAMPLES_FILE, DISPERSION_FILE, *([TRAJECTORIES_DIR] if trajectories else [])],
+    )
+    limit = FLIGHT_TIMEOUT_S if flight_timeout is None else flight_timeout
+    limit = None if limit == 0 or math.isinf(limit) else limit
     path = _solver_path(solver, quiet)
     campaign = prepare_campaign(config, seed, trajectories, limit, path)
     stochastics = campaign.raw["stochastics"]
@@ -117,7 +123,6 @@ def montecarlo(
             f"{config}: nothing varies between the samples: the [dispersion] table is empty "
             "and the stochastic force is off ([stochastics] enabled, bound)"
         )
-    target = outdir if outdir is not None else Path("results") / f"{config.stem}-montecarlo"
     if workers is None and scheduler is None:
         workers = default_workers(path, samples)
     if scheduler:
@@ -167,6 +172,33 @@ def montecarlo(
     say(
         f"Results in {target}/ ({outcome.flown} flights in {outcome.wall_time_s:.1f} s, {rate:.2f} flights/s)",
     )
+
+
+def check_campaign_options(
+    samples: int, seed: int | None, workers: int | None, flight_timeout: float | None
+) -> None:
+    """Raise InputError for an option out of its range, before anything is read or flown."""
+    from rtraj_cli.campaign.samples import MAX_FLIGHT_TIMEOUT_S, MAX_SAMPLES, max_workers
+
+    if not 1 <= samples <= MAX_SAMPLES:
+        raise InputError(
+            f"-n {samples}: the number of flights must be 1..{MAX_SAMPLES:,} (samples.parquet is "
+            f"merged in memory); for more, run several campaigns with other --seed values"
+        )
+    if seed is not None and seed < 0:
+        raise InputError(f"--seed: must be an integer >= 0, got {seed}")
+    if workers is not None and not 1 <= workers <= max_workers():
+        raise InputError(
+            f"--workers {workers}: must be 1..{max_workers()} (4 per core of the "
+            f"{os.cpu_count() or 1} here; more processes only share the cores)"
+        )
+    if flight_timeout is not None and not (
+        0 <= flight_timeout <= MAX_FLIGHT_TIMEOUT_S or flight_timeout == math.inf
+    ):
+        raise InputError(
+            f"--flight-timeout {flight_timeout:g}: must be 0..{MAX_FLIGHT_TIMEOUT_S:g} s of "
+            "computing time per flight, or 0 or inf for no limit"
+        )
 
 
 def _solver_path(solver: str, quiet: bool) -> str:

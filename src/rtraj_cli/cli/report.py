@@ -16,12 +16,12 @@ from rtraj_cli.cli.console import reports_errors, say
 from rtraj_cli.cli.export import write_text_output
 
 COMMAND_NAME = "report"
-REPORT_FILE = "report.html"
 REPORT_HELP = "Also write RESULTS/report.html, the one-file HTML report (rtraj report)."
 
 
 def write_report(results: Path, output: Path | None = None) -> Path:
     """Write the HTML report of a result directory (atomically); return its path."""
+    from rtraj_cli.io.results import REPORT_FILE
     from rtraj_cli.present.report import report_html
 
     html = report_html(results)
@@ -43,7 +43,7 @@ def report(
         Path, typer.Argument(help="Result directory of `rtraj run` (a flight) or `rtraj montecarlo` (a campaign).")
     ],
     output: Annotated[
-        Path | None, typer.Option("-o", "--output", help="Output file \\[default: RESULTS/report.html].")
+        Path | None, typer.Option("-o", "--output", help="Output file [default: RESULTS/report.html].")
     ] = None,
 ):
     """Write a one-file HTML report of a flight or a campaign.

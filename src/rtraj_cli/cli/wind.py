@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
 from rich.table import Table
 
 from rtraj_cli.cli.console import reports_errors, say
@@ -27,31 +26,33 @@ def wind(
     step: Annotated[
         float | None,
         typer.Option("--step", help="Show a regular ladder of altitudes above the site this far apart [m] "
-                     "\\[default: the profile's own levels]."),
+                     "[default: the profile's own levels]."),
     ] = None,
     top: Annotated[
         float | None,
-        typer.Option("--to", help="Highest altitude above the site of the ladder [m] \\[default: the profile's top, or 10 km]."),
+        typer.Option("--to", help="Highest altitude above the site of the ladder [m] [default: the profile's top, or 10 km]."),
     ] = None,
     csv: Annotated[Path | None, typer.Option("--csv", help="Also write the profile as a CSV file.")] = None,
 ):
     """The wind and atmosphere profile the flight will use (after reading its [wind] file)."""
+    from rtraj_cli.cli.app import ladder
+    from rtraj_cli.io.output_paths import check_output_file
     from rtraj_cli.io.results import write_atomic
     from rtraj_cli.vehicle.config_files import load_config
     from rtraj_cli.vehicle.model import build_model
     from rtraj_cli.vehicle.weather import PROFILE_COLUMNS, profile_altitudes, profile_rows
 
+    if csv is not None:
+        check_output_file(csv, "--csv")
     cfg = load_config(config, list(overrides or []))
     model = build_model(cfg)
     site, weather = model.site, model.weather
     if step is not None or top is not None:
         step = 100.0 if step is None else step
         last = top if top is not None else (weather.top if weather.top is not None else 10_000.0)
-        if not step > 0:
-            raise InputError(f"--step: must be > 0 m, got {step:g}")
         if not last >= 0:
             raise InputError(f"--to: must be >= 0 m above the site, got {last:g}")
-        altitudes = [i * step for i in range(math.floor(last / step + 1e-9) + 1)]
+        altitudes = ladder(0.0, last, step, ("the site", "--to", "--step"))
     else:
         altitudes = profile_altitudes(weather)
     rows = profile_rows(weather, altitudes, site.elevation, site.radius, site.temperature_offset, site.x_heading)
@@ -61,9 +62,9 @@ def wind(
         write_atomic(csv, lambda p: p.write_text(text))
     heading = math.degrees(site.x_heading)
     title = f"Wind: {weather.source}" + (f" ({weather.description})" if weather.description else "")
-    table = Table(title=escape(title), title_justify="left")
+    table = Table(title=title, title_justify="left")
     for _, label in PROFILE_COLUMNS:
-        table.add_column(escape(label), justify="right")
+        table.add_column(label, justify="right")
     for row in rows:
         table.add_row(*(f"{v:.6g}" for v in row))
     print_table(table)

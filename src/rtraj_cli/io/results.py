@@ -1,8 +1,8 @@
 """Result files of ``rtraj run``: written atomically, read back by table, plot and compare.
 
-Each file is written to a temporary name in the output directory and renamed over
-its final name, so an interrupted run leaves either the old file or the new one,
-never half of one.
+Each file is written to a temporary name and renamed over its final name, so an
+interrupted write leaves either the old file or the new one, never half of one; a whole
+result set is written aside and swapped in (``rtraj_cli.io.result_sets``, the sets below).
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ import tomli_w
 from rtraj_cli import __version__
 from rtraj_cli.columns import EVENT_UNITS, TRAJECTORY_UNITS
 from rtraj_cli.errors import InputError
+from rtraj_cli.io.result_sets import SetSpec
 
 if TYPE_CHECKING:
     from rtraj_cli.flight.characteristics import FlightResults
@@ -32,20 +33,41 @@ TRAJECTORY_FILE = "trajectory.parquet"
 EVENTS_FILE = "events.parquet"
 SUMMARY_FILE = "summary.json"
 CONFIG_FILE = "config.toml"
+REPORT_FILE = "report.html"  # rtraj report's (run --report, montecarlo --report)
 # rtraj montecarlo's (rtraj_cli.campaign.store, rtraj_cli.campaign.run)
 SAMPLES_FILE = "samples.parquet"
 DISPERSION_FILE = "dispersion.json"
+PLOTS_DIR = "plots"
+COMPARE_DIR = "compare"
+# The figures of `rtraj plot` (present.plots.FIGURES and present.campaign_plots.FIGURES,
+# tested to agree): a plots/ directory holding only these is rtraj's to replace.
+PLOT_NAMES = (
+    "altitude", "downrange", "trajectory_3d", "speed", "forces", "vehicle", "angles", "wind",
+    "atmosphere", "landing", "apogee_histogram", "convergence",
+)  # fmt: skip
+PLOT_SET = SetSpec(files=tuple(f"{name}.png" for name in PLOT_NAMES))
+COMPARE_SET = SetSpec(files=("comparison.parquet", "compare_*.png"))
+# rtraj run's set; the plots and comparison of an earlier flight are part of it, so that
+# none is left beside the results of another
+RUN_SET = SetSpec(
+    files=(TRAJECTORY_FILE, EVENTS_FILE, SUMMARY_FILE, CONFIG_FILE, REPORT_FILE),
+    dirs={PLOTS_DIR: PLOT_SET, COMPARE_DIR: COMPARE_SET},
+)
 
 
 def is_campaign(directory: str | Path) -> bool:
     """Return whether a directory holds a Monte Carlo campaign (it has samples.parquet)."""
-    return (Path(directory) / SAMPLES_FILE).is_file()
+    try:
+        return (Path(directory) / SAMPLES_FILE).exists()
+    except OSError:  # a name too long: the reader says so
+        return False
 
 
 def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     """Write a file through ``write(temporary_path)``, then rename it over ``path``."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # the process id in the name tells a later run whether it is a stale one (result_sets)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
     os.close(handle)
     # mkstemp creates the file private (0600); results are ordinary files, so honour the umask
     umask = os.umask(0)
@@ -164,36 +186,137 @@ class StoredResults:
 
 def _read_table(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str], dict]:
     try:
+        if path.is_dir():  # pyarrow would read a directory as a dataset
+            raise InputError(f"{path}: is a directory, not a Parquet file")
         table = pq.read_table(path)
     except FileNotFoundError:
         raise InputError(f"{path}: not found; is this an `rtraj run` result directory?") from None
-    except (pa.ArrowInvalid, OSError) as error:
+    except (pa.ArrowException, OSError) as error:
         raise InputError(f"{path}: not a readable Parquet file ({error})") from None
-    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
-    columns = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
-    metadata = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
+    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode(errors="replace") for f in table.schema}
+    try:
+        columns = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+    except (pa.ArrowException, ValueError) as error:
+        raise InputError(f"{path}: columns rtraj cannot read ({error})") from None
+    metadata = {
+        k.decode(errors="replace"): v.decode(errors="replace")
+        for k, v in (table.schema.metadata or {}).items()
+    }
     return columns, units, metadata
 
 
-def read_json(path: Path):
-    """Return a JSON file's content, or raise InputError naming the file."""
+def _check_numeric(columns: dict[str, np.ndarray], names, path: Path) -> None:
+    """Raise InputError naming the first of the columns that does not hold numbers."""
+    for name in names:
+        values = columns[name]
+        if not (np.issubdtype(values.dtype, np.number) or np.issubdtype(values.dtype, np.bool_)):
+            raise InputError(f"{path}: column {name} holds {values.dtype} values, not numbers")
+
+
+def read_json(path: Path, kind: type | None = None):
+    """Return a JSON file's content, or raise InputError naming the file.
+
+    kind : the type the content must have (dict: a JSON object), if any.
+    """
     try:
-        return json.loads(path.read_text())
+        text = Path(path).read_bytes().decode("utf-8-sig")
+        content = json.loads(text)
     except FileNotFoundError:
         raise InputError(f"{path}: not found") from None
-    except json.JSONDecodeError as error:
+    except IsADirectoryError:
+        raise InputError(f"{path}: is a directory, not a JSON file") from None
+    except OSError as error:
+        raise InputError(f"{path}: cannot read the file ({error.strerror or error})") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not a JSON text file (not UTF-8 text)") from None
+    except (json.JSONDecodeError, RecursionError) as error:
         raise InputError(f"{path}: not valid JSON ({error})") from None
+    if kind is dict and not isinstance(content, dict):
+        raise InputError(f"{path}: expected a JSON object {{...}}, got a {type(content).__name__}")
+    return content
+
+
+# The scalars of summary.json that tables and compare read: numbers, or null (did not occur)
+SUMMARY_SCALARS = (
+    "apogee_m", "apogee_time_s", "rail_exit_speed_m_s", "rail_exit_time_s", "max_speed_m_s",
+    "max_mach", "max_q_pa", "max_acceleration_m_s2", "drogue_descent_rate_m_s",
+    "main_descent_rate_m_s", "landing_x_m", "landing_y_m", "landing_range_m", "flight_time_s",
+)  # fmt: skip
+SUMMARY_PER_STAGE = ("burnout_altitude_m", "burnout_time_s", "burnout_speed_m_s", "delta_v_m_s")
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _summary_entries(value, where: str, key: str) -> list[dict]:
+    """Return a list of summary entries (sequences, bodies), each an object with an integer key."""
+    if not isinstance(value, list) or not all(isinstance(entry, dict) for entry in value):
+        raise InputError(f"{where}: expected a list of objects, got {json.dumps(value)[:60]}")
+    for entry in value:
+        if key in entry and not (isinstance(entry[key], int) and not isinstance(entry[key], bool)):
+            raise InputError(f"{where}: \"{key}\" must be an integer, got {json.dumps(entry[key])[:40]}")
+    return value
+
+
+def check_summary(summary: dict, path: Path) -> dict:
+    """Return a summary.json read back once its entries have the types rtraj reads, or raise.
+
+    A summary.json edited or written by something else must fail with one line naming the
+    key, not deep in a table or a comparison.
+    """
+    for key in SUMMARY_SCALARS:
+        if summary.get(key) is not None and not _is_number(summary[key]):
+            raise InputError(f"{path}: {key}: expected a number or null, got {json.dumps(summary[key])[:40]}")
+    for key in SUMMARY_PER_STAGE:
+        value = summary.get(key)
+        items = value.values() if isinstance(value, dict) else value
+        if value is not None and (
+            not isinstance(value, list | dict) or not all(v is None or _is_number(v) for v in items)
+        ):
+            raise InputError(f"{path}: {key}: expected a list or object of numbers, got {json.dumps(value)[:60]}")
+    if "sequences" in summary:
+        _summary_entries(summary["sequences"], f"{path}: sequences", "id")
+    if "bodies" in summary:
+        for number, body in enumerate(_summary_entries(summary["bodies"], f"{path}: bodies", "id")):
+            if "sequences" in body:
+                _summary_entries(body["sequences"], f"{path}: bodies[{number}].sequences", "id")
+    if "warnings" in summary and not (
+        isinstance(summary["warnings"], list) and all(isinstance(w, str) for w in summary["warnings"])
+    ):
+        raise InputError(f"{path}: warnings: expected a list of strings")
+    solver = summary.get("solver", {})
+    if not isinstance(solver, dict):
+        raise InputError(f"{path}: solver: expected an object, got {json.dumps(solver)[:40]}")
+    if "per_sequence" in solver:
+        entries = _summary_entries(solver["per_sequence"], f"{path}: solver.per_sequence", "sequence")
+        for entry in entries:
+            if "sequence" not in entry or any(
+                not (isinstance(entry[n], int) and not isinstance(entry[n], bool))
+                for n in ("steps", "nfev", "njev", "nlu") if n in entry
+            ):
+                raise InputError(f"{path}: solver.per_sequence: each entry needs an integer sequence and counts")
+    return summary
 
 
 def read_results(directory: str | Path) -> StoredResults:
     """Return the results stored in an ``rtraj run`` output directory, or raise InputError."""
     directory = Path(directory)
-    if not directory.is_dir():
+    try:
+        is_directory = directory.is_dir()
+    except OSError as error:  # a name too long
+        raise InputError(f"{directory}: {error.strerror or error}") from None
+    if not is_directory:
         raise InputError(f"{directory}: not a directory of rtraj results")
     trajectory, units, metadata = _read_table(directory / TRAJECTORY_FILE)
     missing = [name for name in TRAJECTORY_UNITS if name not in trajectory]
     if missing:
         raise InputError(f"{directory / TRAJECTORY_FILE}: missing columns {', '.join(missing)}")
+    _check_numeric(trajectory, TRAJECTORY_UNITS, directory / TRAJECTORY_FILE)
     events, _, _ = _read_table(directory / EVENTS_FILE)
-    summary = read_json(directory / SUMMARY_FILE)
+    missing = [name for name in ("seq", "name", "t") if name not in events]
+    if missing:
+        raise InputError(f"{directory / EVENTS_FILE}: missing columns {', '.join(missing)}")
+    _check_numeric(events, [name for name in EVENT_UNITS if name != "name" and name in events], directory / EVENTS_FILE)
+    summary = check_summary(read_json(directory / SUMMARY_FILE, dict), directory / SUMMARY_FILE)
     return StoredResults(directory, trajectory, units, events, summary, metadata.get("config", ""))

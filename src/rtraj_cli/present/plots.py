@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -22,10 +21,10 @@ from rtraj_cli.present.plot_axes import (
     DPI,
     LINE_COLOURS,
     SPENT_STYLE,
-    STYLE,
     Selection,
     add_sequence_key,
     draw_time_axis,
+    drawing,
     figure_title,
     log_scale,
     new_figure,
@@ -278,7 +277,7 @@ FIGURES: dict[str, tuple[Callable[[Selection], Figure], str]] = {
 
 def figure(name: str, selection: Selection) -> Figure:
     """Return one figure by its name in FIGURES, drawn in rtraj's plot style."""
-    with matplotlib.rc_context(STYLE):
+    with drawing():
         return FIGURES[name][0](selection)
 
 
@@ -304,7 +303,7 @@ def write_plots(
         make = FIGURES[name][0]
         return paths[name], lambda path: make(selection).savefig(path, format="png", dpi=DPI)
 
-    with matplotlib.rc_context(STYLE):  # before the fork: both processes draw in the style
+    with drawing():  # before the fork: both processes draw in the style, warnings silenced
         render_files([job(name) for name in sorted(FIGURES, key=COST_ORDER.index)])
     return list(paths.values())
 
