@@ -337,7 +337,10 @@ def test_input_errors_are_one_line_exit_2(flight, tmp_path):
     _fails(["export", str(flight), "--format", "shp"], "--format", "kml, geojson, csv")
     blocker = tmp_path / "a-file"
     blocker.write_text("")
-    _fails(["export", str(flight), "--format", "kml", "-o", str(blocker / "out.kml")], "cannot write")
+    _fails(["export", str(flight), "--format", "kml", "-o", str(blocker / "out.kml")], "-o", "cannot be created")
+    # checked before any work (io/output_paths.py): a directory is no output file
+    _fails(["export", str(flight), "--format", "kml", "-o", str(tmp_path)], "-o", "is a directory")
+    _fails(["report", str(flight), "-o", str(tmp_path)], "-o", "is a directory")
 
 
 def test_a_site_without_longitude_is_an_input_error(tmp_path):

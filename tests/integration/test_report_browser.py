@@ -227,7 +227,7 @@ def test_report_command_and_its_errors(flight, tmp_path):
     empty.mkdir()
     blocker = tmp_path / "a-file"
     blocker.write_text("")
-    for args, word in (([str(empty)], "trajectory.parquet"), ([str(flight), "-o", str(blocker / "r.html")], "cannot write")):
+    for args, word in (([str(empty)], "trajectory.parquet"), ([str(flight), "-o", str(blocker / "r.html")], "cannot be created")):
         result = runner.invoke(app, ["report", *args])
         assert result.exit_code == 2, result.output
         assert result.output.startswith("rtraj: error: ") and word in result.output

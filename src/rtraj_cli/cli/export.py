@@ -50,13 +50,15 @@ def export(
     """
     if format not in FORMATS:
         raise InputError(f"--format: must be one of {', '.join(FORMATS)}, got {format!r}")
+    from rtraj_cli.io.output_paths import check_output_file
     from rtraj_cli.io.results import is_campaign
     from rtraj_cli.present.map_export import SUFFIXES, WRITERS, map_content
 
-    content = map_content(results)
     if output is None:
         stem = "campaign" if is_campaign(results) else "flight"
         output = results / f"{stem}{SUFFIXES[format]}"
+    check_output_file(output, "-o")  # before any work
+    content = map_content(results)
     write_text_output(output, WRITERS[format](content))
     if format == "csv":
         say(f"{output}: {len(content.csv_rows)} rows ({', '.join(content.csv_header)})")

@@ -52,6 +52,10 @@ def report(
 
     See docs/export-and-report.md.
     """
+    from rtraj_cli.io.output_paths import check_output_file
+    from rtraj_cli.io.results import REPORT_FILE
+
+    check_output_file(Path(results) / REPORT_FILE if output is None else output, "-o")  # before any work
     path = write_report(results, output)
     say(f"Report written to {path} ({path.stat().st_size / 1e6:.2f} MB)")
 
