@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import os
 import signal
 import sys
 import time
@@ -345,7 +346,30 @@ def _terminate(signum, frame):
 def main() -> None:
     """Entry point of the ``rtraj`` console script."""
     signal.signal(signal.SIGTERM, _terminate)
-    app()
+    try:
+        app()
+    except SystemExit as done:
+        status = done.code
+    else:
+        status = 0
+    _exit(status)
+
+
+def _exit(status) -> None:
+    """End the process with an exit status once its output is flushed, without the
+    interpreter's teardown: collecting numpy's, scipy's and matplotlib's modules took
+    0.1-0.25 s after a command had finished (every file is written and closed by then)."""
+    if status is None:
+        status = 0
+    elif not isinstance(status, int):  # SystemExit("message"): print it, as Python does
+        print(status, file=sys.stderr)
+        status = 1
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (BrokenPipeError, ValueError):  # a closed pipe (rtraj ... | head): nothing to flush to
+        pass
+    os._exit(status)
 
 
 if __name__ == "__main__":
