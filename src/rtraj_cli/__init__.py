@@ -1,8 +1,6 @@
 """rtraj: two-stage rocket trajectory simulation from TOML configurations."""
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("rtraj")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.0.0+unknown"
+# The one place the version is written: pyproject.toml reads it from here
+# ([tool.setuptools.dynamic]), so the package needs no importlib.metadata lookup at start-up
+# (34 ms, a tenth of `rtraj --help`).
+__version__ = "0.1.0"

@@ -16,9 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-TAU_CHOICES = ("1", "t", "t1")
-"""The reference times tau of eq. 3.4.3 that the seed discusses: 1, the time t itself,
-and t1, the final time of the compared interval."""
+from rtraj_cli.analysis.choices import TAU_CHOICES  # noqa: F401 - re-exported
 
 
 def relative_difference(x: float, y: float) -> float:

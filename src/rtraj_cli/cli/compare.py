@@ -14,16 +14,9 @@ from typing import Annotated
 
 import typer
 
-from rtraj_cli.analysis.compare import compare_solutions, comparison_json
-from rtraj_cli.analysis.metrics import TAU_CHOICES
-from rtraj_cli.analysis.reference_scalars import with_rail_exit
+from rtraj_cli.analysis.choices import COMPARABLE, FORMATS, TAU_CHOICES
 from rtraj_cli.cli.console import reports_errors, say, stdout, warn
 from rtraj_cli.errors import InputError
-from rtraj_cli.io.comparison_file import COMPARISON_FILE, write_comparison_parquet
-from rtraj_cli.io.reference_rtraj import solution_from_results
-from rtraj_cli.io.reference_solution import COMPARABLE
-from rtraj_cli.io.references import FORMATS, read_reference
-from rtraj_cli.present.compare_views import comparison_tables, write_comparison_plots
 
 # The most points of an even --points grid: each compared quantity holds some ten arrays of
 # them, a million points some 80 MB per quantity; finer grids than the solutions' own
@@ -84,9 +77,15 @@ def compare(
 ):
     """Compare a result with another program's solution: the seed's §3.4 metrics, table, Parquet, plots."""
     from rtraj_cli import __version__
+    from rtraj_cli.analysis.compare import compare_solutions, comparison_json
+    from rtraj_cli.analysis.reference_scalars import with_rail_exit
+    from rtraj_cli.io.comparison_file import COMPARISON_FILE, write_comparison_parquet
     from rtraj_cli.io.output_paths import check_output_dir
+    from rtraj_cli.io.reference_rtraj import solution_from_results
+    from rtraj_cli.io.references import read_reference
     from rtraj_cli.io.result_sets import ResultSet
     from rtraj_cli.io.results import COMPARE_SET, read_results
+    from rtraj_cli.present.compare_views import comparison_tables, write_comparison_plots
 
     if format not in FORMATS:
         raise InputError(f"--format {format!r}: allowed: {', '.join(FORMATS)}")

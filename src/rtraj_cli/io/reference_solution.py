@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rtraj_cli.analysis.choices import COMPARABLE
 from rtraj_cli.analysis.reference_scalars import series_scalars
 from rtraj_cli.errors import InputError
 from rtraj_cli.vehicle.units import FOOT, INCH, POUND_FORCE, POUND_MASS
@@ -45,8 +46,6 @@ QUANTITY_UNITS: dict[str, str] = {
 }  # fmt: skip
 """The quantities a reference can carry, rtraj's names, with their SI units."""
 
-COMPARABLE = ("z", "x", "v", "vz", "az", "a", "Ma", "FT", "FD", "m", "Cd")
-"""The time series ``rtraj compare`` can compare, in the order it shows them."""
 
 SCALARS: dict[str, tuple[str, str]] = {
     "apogee_m": ("apogee (above the site)", "m"),

@@ -38,6 +38,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from rtraj_cli.analysis.choices import FORMATS
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.reference_openrocket import (
     EVENT_COMMENT,
@@ -51,8 +52,6 @@ from rtraj_cli.io.reference_rocketpy import parse_rocketpy
 from rtraj_cli.io.reference_rtraj import solution_from_results
 from rtraj_cli.io.reference_solution import COMMENT, ReferenceSolution, name_and_unit, visible
 from rtraj_cli.io.textfiles import read_text
-
-FORMATS = ("auto", "rtraj", "rasaero", "openrocket", "rocketpy")
 
 # Names that only one format writes, for telling them apart by the header
 _SIGNATURES = {
