@@ -5,7 +5,8 @@ the chain driver (`rtraj_cli.flight.driver`) calls: the force law's parameters o
 segment, the output points, the liftoff search and `fly_segment`, a segment integrated as
 solve_ivp(RK45, dense_output, events) does it with the pieces of `rtraj_cli.flight.dopri`.
 The force law is `rtraj_cli.physics.forces.accelerations_and_forces`, compiled as it is;
-the names `_point`, `_step_point` and `_derivative` below are bound to its compiled forms
+the names `_point`, `_step_point`, `_derivative` and `_called_derivative` below are bound
+to its compiled forms
 by the kernel.
 """
 
@@ -87,7 +88,7 @@ def new_output(rows: int, relative_tolerance: float, absolute_tolerance: float, 
 
 # the compiled force law, bound by the kernel: called, inlined at the output points of a
 # step, and inlined into the right-hand side
-_point = _step_point = _derivative = None
+_point = _step_point = _derivative = _called_derivative = None
 
 
 def factor_value(factors, t):
@@ -220,7 +221,7 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record, ou
     """Integrate segment k as solve_ivp(RK45, dense_output, events); see the driver for the contract."""
     y = y0.copy()
     f = np.empty(6)
-    _derivative(t0, y, params, f)
+    _called_derivative(t0, y, params, f)  # once a segment: not worth an inlined copy
     h_abs = initial_step(t0, y, t_end, out.max_step, f, out.relative_tolerance, out.absolute_tolerance, params)
     workspace = (f, np.empty((7, 6)), np.empty(6), np.empty(6), np.empty(6), np.empty((6, 4)),
                  np.empty(len(kinds)))  # fmt: skip
@@ -270,23 +271,27 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
             h_abs = abs(h)
             for i in range(6):
                 K[0, i] = f[i]
-            for s in range(1, 6):
-                for i in range(6):
-                    total = 0.0
-                    for j in range(s):
-                        total += K[j, i] * A[s, j]
-                    stage[i] = y[i] + total * h
-                _derivative(t + C[s] * h, stage, params, work)
+            # the five stages and the new state's derivative (the FSAL stage), one call site
+            # of the right-hand side: each inlined copy adds about 8 s to the compilation
+            for s in range(1, 7):
+                if s < 6:
+                    for i in range(6):
+                        total = 0.0
+                        for j in range(s):
+                            total += K[j, i] * A[s, j]
+                        stage[i] = y[i] + total * h
+                    t_stage = t + C[s] * h
+                else:
+                    for i in range(6):
+                        total = 0.0
+                        for j in range(6):
+                            total += K[j, i] * B[j]
+                        y_new[i] = y[i] + h * total
+                        stage[i] = y_new[i]
+                    t_stage = t + h
+                _derivative(t_stage, stage, params, work)
                 for i in range(6):
                     K[s, i] = work[i]
-            for i in range(6):
-                total = 0.0
-                for j in range(6):
-                    total += K[j, i] * B[j]
-                y_new[i] = y[i] + h * total
-            _derivative(t + h, y_new, params, work)
-            for i in range(6):
-                K[6, i] = work[i]
             nfev += 6
             error = 0.0
             for i in range(6):

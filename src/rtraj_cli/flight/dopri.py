@@ -68,7 +68,8 @@ def pchip_value(curves, index, x):
     return math.nan
 
 
-_derivative = None  # the compiled right-hand side, bound by the kernel
+# the compiled right-hand side, bound by the kernel: called, not inlined (once a segment)
+_called_derivative = None
 
 
 def rms_norm(x):
@@ -93,7 +94,7 @@ def initial_step(t0, y0, t_bound, max_step, f0, rtol, atol, params):
     h0 = min(h0, interval_length)
     y1 = y0 + h0 * f0
     f1 = np.empty(6)
-    _derivative(t0 + h0, y1, params, f1)
+    _called_derivative(t0 + h0, y1, params, f1)
     d2 = rms_norm((f1 - f0) / scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)

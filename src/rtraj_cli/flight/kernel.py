@@ -205,10 +205,14 @@ def _physics() -> dict:
     # law adds about 3 s to the first compilation.
     inline_point = _compile(forces.accelerations_and_forces, cache=False, inline=True, **point_bindings)
     derivative = _compile(compiled_engine.derivative, inline=True, _point=inline_point)
+    # where a segment starts (its first derivative, the initial step): called, for each
+    # inlined copy of the force law adds about 3 s to the first compilation
+    called_derivative = _compile(compiled_engine.derivative, _point=point)
     return dict(
         _point=point,
         _step_point=inline_point,
         _derivative=derivative,
+        _called_derivative=called_derivative,
         pchip_value=curve_functions["pchip_value"],
         factor_value=curve_functions["factor_value"],
         gravity=gravity_c,
@@ -263,7 +267,8 @@ def integrator(derivative, point):
     names = ("initial_step", "_point_row", "record_point", "dense_value", "root_value", "brent", "integrate",
              "fly_segment")  # fmt: skip
     compiled = {name: function for name, function in _ENGINE.items() if name in ENGINE_FUNCTIONS and name not in names}
-    bindings = {**_PHYSICS, **compiled, "_derivative": derivative, "_point": point, "_step_point": point}
+    bindings = {**_PHYSICS, **compiled, "_derivative": derivative, "_called_derivative": derivative,
+                "_point": point, "_step_point": point}  # fmt: skip
     return _compile_all(ENGINE_MODULES, names, cache=False, inline=INLINED, uncounted=UNCOUNTED,
                         **bindings)["fly_segment"]  # fmt: skip
 
