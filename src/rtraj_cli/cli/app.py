@@ -177,7 +177,7 @@ def check(
         say(
             f"  {stage.name}: burn time {stage.burn_time:.3f} s, total impulse "
             f"{stage.thrust.total_impulse:.0f} N s, mass {stage.initial_mass:g} kg, "
-            f"A {stage.reference_area:.5f} m^2",
+            f"A {stage.reference_area:.5g} m^2",
         )
 
 

@@ -148,7 +148,7 @@ def _format_error(error: dict, source: str, raw: dict) -> str:
     message = error["msg"].removeprefix("Value error, ")
     if kind.endswith(("_type", "_parsing")):
         message = f"{message}, got {error.get('input')!r}"
-    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal", "finite_number"):
         message = f"{message}, got {error.get('input')!r}"
         given = _given_key(raw, loc, section)
         if given:

@@ -16,7 +16,7 @@ from rtraj_cli.physics.atmosphere import temperature_offset
 from rtraj_cli.physics.gravity import earth_radius, sea_level_gravity
 from rtraj_cli.physics.parachutes import canopy_area
 from rtraj_cli.physics.weather import local_air
-from rtraj_cli.vehicle.config import Config
+from rtraj_cli.vehicle.config import Config, stage_key
 from rtraj_cli.vehicle.curves import DragCurve, ThrustCurve
 from rtraj_cli.vehicle.sections import Recovery, Stage
 from rtraj_cli.vehicle.weather import Weather, build_weather
@@ -202,8 +202,57 @@ def _weather(config: Config, radius: float) -> Weather:
     )
 
 
+def _finite(value: float, what: str) -> float:
+    """Return a derived value, or raise InputError naming the keys it comes from if it is not finite."""
+    if not math.isfinite(value):
+        raise InputError(f"{what} overflows to {value!r}: give smaller values")
+    return value
+
+
+def _check_model(config: Config, model: FlightModel) -> None:
+    """Raise InputError where a valid configuration gives a model no flight can use.
+
+    Each key is finite (the schema's rule), but products of them may overflow (a 1e308 m
+    diameter squared), and the rail offset can put the mass centre below the ground.
+    """
+    seed_form = config.stages is None
+    for k, stage in enumerate(model.stages):
+        key = stage_key(k, seed_form, "")
+        _finite(stage.reference_area, f"{key}reference area pi/4 outer_diameter^2 + fin_width fin_thickness fin_count")
+        _finite(stage.mass_rate, f"{key}mass flow propellant_mass / burn time")
+    for where, recovery in [("recovery.", model.recovery)] + [
+        (stage_key(k, seed_form, "recovery."), stage.spent_recovery)
+        for k, stage in enumerate(model.stages) if stage.spent_recovery is not None
+    ]:  # fmt: skip
+        for canopy in (recovery.drogue, recovery.main):
+            if canopy is not None:
+                _finite(canopy.area, f"{where}{canopy.name} canopy area")
+    init = config.initial_conditions
+    x0, y0, z0 = (_finite(value, "initial_conditions: the initial position (seed eq. 2.3.11)")
+                  for value in model.initial_position)  # fmt: skip
+    if z0 < 0.0:
+        raise InputError(
+            "initial_conditions: the mass centre starts below the ground: z0 = mass_center_height "
+            "cos(rail_inclination) - rail_offset sin(rail_inclination) = "
+            f"{init.mass_center_height_m:g} cos({init.rail_inclination_deg:g} deg) - "
+            f"{init.rail_offset_m:g} sin({init.rail_inclination_deg:g} deg) = {z0:.6g} m (seed eq. 2.3.11); "
+            "it must be >= 0: raise mass_center_height_m, or lower rail_offset_m or rail_inclination_deg"
+        )
+    _finite(model.site.ground_density, "launch_site: the ground air density")
+
+
 def build_model(config: Config) -> FlightModel:
-    """Return the SI flight model of a validated configuration, reading its curve files."""
+    """Return the SI flight model of a validated configuration, reading its curve files.
+
+    Raises InputError for a configuration whose derived values cannot be flown (see
+    `_check_model`).
+    """
+    model = _build_model(config)
+    _check_model(config, model)
+    return model
+
+
+def _build_model(config: Config) -> FlightModel:
     site_cfg = config.launch_site
     latitude = math.radians(site_cfg.latitude_deg)
     radius = earth_radius(latitude)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from rtraj_cli.columns import LAST_SEQUENCE
 from rtraj_cli.physics.parachutes import DROGUE_INFLATION_TIME, MAIN_INFLATION_TIME, PARACHUTE_CD
@@ -46,10 +46,26 @@ def parse_sequence_range(text: str) -> tuple[int, int]:
     return first, last
 
 
-class Section(BaseModel):
-    """A configuration table: unknown keys rejected, unit-suffixed keys converted to SI."""
+def _takes_bool(annotation: Any) -> bool:
+    """Return whether a field's annotation accepts a bool (bool itself, or a union holding it)."""
+    return annotation is bool or bool in getattr(annotation, "__args__", ())
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+
+def _is_number(annotation: Any) -> bool:
+    """Return whether a field's annotation is a number (int or float, or optionally one)."""
+    return annotation in (int, float) or any(arg in (int, float) for arg in getattr(annotation, "__args__", ()))
+
+
+class Section(BaseModel):
+    """A configuration table: unknown keys rejected, unit-suffixed keys converted to SI.
+
+    Every number must be finite: an infinite diameter or drag scale, or NaN anywhere,
+    has no flight (the keys where infinity means "unlimited" say so with
+    ``allow_inf_nan=True``). A TOML boolean is not a number (pydantic would read
+    ``true`` as 1).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     # quantity base name -> accepted unit suffixes (the first is the stored, SI one)
     quantities: ClassVar[dict[str, dict]] = {}
@@ -72,8 +88,20 @@ class Section(BaseModel):
             if isinstance(value, bool) or not isinstance(value, int | float):
                 # pydantic reports ValueError as a validation error; a TypeError would escape
                 raise ValueError(f"{key}: must be a number, got {value!r}")
-            data[f"{base}_{next(iter(accepted))}"] = accepted[given[0]](float(value))
+            try:
+                data[f"{base}_{next(iter(accepted))}"] = accepted[given[0]](float(value))
+            except OverflowError:
+                raise ValueError(f"{key}: {value!r} is too large") from None
         return data
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_numbers(cls, value: Any, info: ValidationInfo) -> Any:
+        if isinstance(value, bool):
+            annotation = cls.model_fields[info.field_name].annotation
+            if _is_number(annotation) and not _takes_bool(annotation):
+                raise ValueError(f"must be a number, not a boolean, got {str(value).lower()}")
+        return value
 
     @classmethod
     def accepted_keys(cls) -> list[str]:
@@ -96,7 +124,7 @@ class SolverSettings(Section):
     method: Literal[SOLVER_METHODS] = "LSODA"
     relative_tolerance: float = Field(1e-8, gt=0, lt=1)
     absolute_tolerance: float = Field(1e-6, gt=0, lt=1)
-    max_step_s: float = Field(math.inf, gt=0)
+    max_step_s: float = Field(math.inf, gt=0, allow_inf_nan=True)  # inf: unlimited
     refine: int = Field(4, ge=1, le=100)
     max_sequence_time_s: float = Field(36000.0, gt=0)
     drag_model: Literal[DRAG_MODELS] = "drag-area-sum"
@@ -136,7 +164,8 @@ class StochasticSettings(Section):
     bound: float = Field(0.0, gt=-1, lt=1)
     max_bound: float = Field(0.0, gt=-1, lt=1)
     seed: int = Field(0, ge=0)
-    interval_s: float = Field(0.05, gt=0)
+    # the noise is drawn for the whole flight on this grid: a finer one costs memory, no accuracy
+    interval_s: float = Field(0.05, ge=1e-3)
 
 
 class LaunchSite(Section):
@@ -156,7 +185,9 @@ class LaunchSite(Section):
     name: str = ""
     latitude_deg: float = Field(ge=-90, le=90)
     elevation_m: float = Field(gt=-86, lt=6200)
-    ground_temperature_K: float | None = Field(None, gt=0)
+    # -100 degC .. 100 degC: beyond any air at the ground, and above the lower bound the
+    # offset air stays above 0 K up to 1000 km from any allowed elevation
+    ground_temperature_K: float | None = Field(None, gt=173.15, lt=373.15)
     rail_length_m: float = Field(gt=0)
     longitude_deg: float | None = Field(None, ge=-180, le=180)
     x_heading_deg: float = Field(90.0, ge=0, lt=360)
@@ -344,7 +375,9 @@ class Stage(Section):
     @property
     def reference_area_m2(self) -> float:
         """Characteristic area A = pi/4 od^2 + fw fz fn [m^2] (seed §1.2.2)."""
-        return math.pi / 4 * self.outer_diameter_m**2 + self.fin_width_m * self.fin_thickness_m * self.fin_count
+        # products, not powers: a huge diameter gives inf (caught by build_model), not OverflowError
+        diameter = self.outer_diameter_m
+        return math.pi / 4 * diameter * diameter + self.fin_width_m * self.fin_thickness_m * self.fin_count
 
 
 class Staging(Section):
