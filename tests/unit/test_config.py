@@ -29,7 +29,7 @@ def test_temperatures_in_fahrenheit_and_celsius():
     raw["launch_site"]["ground_temperature_degC"] = -40.0
     assert validate_config(raw).launch_site.ground_temperature_K == pytest.approx(233.15)
     raw["launch_site"]["ground_temperature_degC"] = -274.0
-    with pytest.raises(InputError, match="ground_temperature_K: Input should be greater than 173.15"):
+    with pytest.raises(InputError, match=r"ground_temperature_K: Input should be greater than 173\.15"):
         validate_config(raw)
 
 

@@ -128,6 +128,10 @@ def _ended_before_start(segment, t, y) -> bool:
         return y[5] <= 0.0
     if end == ALTITUDE:
         return y[2] <= segment["end_level"]
+    if end == TOUCHDOWN:
+        # on the ground already (a main deployed at 0 m): integrating from z = 0 falling
+        # would only find the touchdown at its start, or miss it
+        return y[2] <= 0.0 and y[5] <= 0.0
     return False
 
 

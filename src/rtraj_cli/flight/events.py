@@ -31,6 +31,8 @@ NO_EVENT = 2  # the event that ends a segment did not come within the segment ho
 NO_LIFTOFF = 3  # thrust never exceeds the along-rail weight before burnout
 STILL_ON_RAIL = 4  # the vehicle moved but is still on the rail at burnout
 RAIL_STALLS = 5  # the vehicle stopped on the rail too many times
+OUT_OF_MODEL = 6  # the force law could not be evaluated there (above the atmosphere's top, ...)
+STEP_LIMIT = 7  # the flight took more than vehicle.sections.MAX_SOLVER_STEPS steps
 
 
 class EventConstants(NamedTuple):

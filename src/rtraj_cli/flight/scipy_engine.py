@@ -17,10 +17,19 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from rtraj_cli.flight import driver
-from rtraj_cli.flight.events import DIRECTION, OK, STEP_FAILED, event_value, settle
+from rtraj_cli.flight.events import (
+    DIRECTION,
+    OK,
+    OUT_OF_MODEL,
+    STEP_FAILED,
+    STEP_LIMIT,
+    event_value,
+    settle,
+)
 from rtraj_cli.flight.plan import FlightInputs, Plan
 from rtraj_cli.flight.record import FlightRecord, accumulate_points
 from rtraj_cli.physics.forces import ForceParameters, PointState, accelerations_and_forces
+from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS
 
 FIELDS = len(PointState._fields)
 
@@ -37,6 +46,7 @@ class ReferenceOutput:
         self.numbers = [int(n) for n in inputs.segments["number"]]
         self.progress = progress
         self.message = ""  # the solver's own words when it fails
+        self.steps = 0  # solver steps taken so far, against MAX_SOLVER_STEPS
         # (segment, times (n,), states (n, 6), PointState rows (n, 25)) in flight order
         self.pieces: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
 
@@ -89,6 +99,27 @@ class _Event:
         return event_value(self.kind, s, self.constants)
 
 
+class _StepLimit(Exception):
+    """The flight reached MAX_SOLVER_STEPS."""
+
+
+class _StepCounter:
+    """A non-terminal event that never fires: solve_ivp evaluates it once per step, so it
+    counts the steps, and stops the solve (raising _StepLimit) past the flight's budget."""
+
+    terminal = False
+    direction = 0.0
+
+    def __init__(self, budget: int):
+        self.calls, self.budget = 0, budget
+
+    def __call__(self, t: float, s) -> float:
+        self.calls += 1
+        if self.calls > self.budget:
+            raise _StepLimit
+        return 1.0
+
+
 def _output_times(solution, refine: int) -> np.ndarray:
     """Return the solver's step times with refine - 1 dense-output points inside each step."""
     steps = solution.t
@@ -103,7 +134,10 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
     """Integrate segment k with solve_ivp; see rtraj_cli.flight.driver for the contract."""
     c = params
 
+    last = [float(t0)]  # the latest time the force law was evaluated at, for messages
+
     def rhs(t, s):
+        last[0] = t
         a = accelerations_and_forces(t, s, c)
         return [s[3], s[4], s[5], a.ax, a.ay, a.az]
 
@@ -115,11 +149,23 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
             return plain(t, s)
 
     events = [_Event(int(kind), bool(stop), constants) for kind, stop in zip(kinds, terminal)]
+    counter = _StepCounter(MAX_SOLVER_STEPS - out.steps + 1)  # + 1: it is also called at the start
     rtol, atol, max_step, refine = out.settings
-    solution = solve_ivp(
-        rhs, (float(t0), float(t_end)), np.asarray(y0, dtype=float), method=out.method,
-        rtol=rtol, atol=atol, max_step=max_step, events=events or None, dense_output=True,
-    )  # fmt: skip
+    y0 = np.asarray(y0, dtype=float)
+    try:
+        solution = solve_ivp(
+            rhs, (float(t0), float(t_end)), y0, method=out.method, rtol=rtol, atol=atol,
+            max_step=max_step, events=[*events, counter], dense_output=True,
+        )  # fmt: skip
+    except _StepLimit:
+        out.message = f"more than {MAX_SOLVER_STEPS} solver steps"
+        return last[0], y0, -1, STEP_LIMIT, np.nan, None
+    except (ValueError, ArithmeticError) as error:
+        # the force law raised (an altitude outside the atmosphere model, an overflow) or
+        # the solver met values it cannot use (an event root finder given NaN)
+        out.message = str(error)
+        return last[0], y0, -1, OUT_OF_MODEL, np.nan, None
+    out.steps += len(solution.t) - 1
     if solution.status == -1:
         out.message = solution.message
         return float(solution.t[-1]), np.asarray(solution.y[:, -1]), -1, STEP_FAILED, np.nan, None

@@ -18,13 +18,18 @@ from rtraj_cli.flight.events import (
     NO_EVENT,
     NO_LIFTOFF,
     OK,
+    OUT_OF_MODEL,
     RAIL_STALLS,
     STEP_FAILED,
+    STEP_LIMIT,
     STILL_ON_RAIL,
     TIME,
+    TOUCHDOWN,
 )
 from rtraj_cli.flight.plan import Plan
 from rtraj_cli.flight.record import FlightRecord, as_columns
+from rtraj_cli.physics.atmosphere import MAX_ALTITUDE
+from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS
 
 
 def _label(plan: Plan, k: int) -> str:
@@ -57,8 +62,21 @@ def check_outcome(plan: Plan, record: FlightRecord, solver_message: str = "") ->
             f"the vehicle stopped on the rail {MAX_RAIL_STALLS} times before t = {t:.3f} s "
             "(thrust hovers at the along-rail weight)"
         )
+    elif status == STEP_FAILED and _near_model_top(plan, record, k):
+        # the compiled engine's atmosphere gives NaN above its top: its steps shrink there until they fail
+        message = _left_model(t)
     elif status == STEP_FAILED:
         message = f"the solver failed at t = {t:.4f} s: {solver_message or 'the step size fell below the spacing of numbers'}"
+    elif status == OUT_OF_MODEL:
+        message = f"the flight left the model's range at t = {t:.4f} s: {solver_message}"
+        rtol = plan.inputs.constants.relative_tolerance
+        if rtol > 1e-3:
+            message += f" (with solver.relative_tolerance = {rtol:g} the solver's steps are not to be trusted)"
+    elif status == STEP_LIMIT:
+        message = (
+            f"the flight took more than {MAX_SOLVER_STEPS} solver steps by t = {t:.4f} s; raise "
+            "solver.max_step_s or loosen solver.relative_tolerance and absolute_tolerance"
+        )
     elif status == NO_EVENT:
         end = int(segment["end"])
         previous = _previous_event(plan, k)
@@ -71,6 +89,37 @@ def check_outcome(plan: Plan, record: FlightRecord, solver_message: str = "") ->
     else:  # pragma: no cover - every status the driver writes is worded above
         message = f"the flight failed (status {status}) at t = {t:.4f} s"
     raise FlightError(f"{label}: {message}")
+
+
+def check_steps(plan: Plan, record: FlightRecord) -> None:
+    """Raise FlightError, naming the sequence, if a flown record took more than MAX_SOLVER_STEPS.
+
+    For the compiled engine, which counts its steps but does not stop at the limit: the
+    reference engine stops there itself (status STEP_LIMIT).
+    """
+    total = 0
+    for k, steps in enumerate(record.segments["steps"].tolist()):
+        total += steps
+        if total > MAX_SOLVER_STEPS:
+            end = float(record.segments[k]["end"])
+            raise FlightError(
+                f"{_label(plan, k)}: the flight took more than {MAX_SOLVER_STEPS} solver steps by "
+                f"t = {end:.4f} s; raise solver.max_step_s or loosen solver.relative_tolerance and "
+                "absolute_tolerance"
+            )
+
+
+def _left_model(t: float) -> str:
+    return (
+        f"the flight left the atmosphere model's range (up to {MAX_ALTITUDE / 1000:g} km above sea "
+        f"level) at t = {t:.4f} s; rtraj does not fly above it"
+    )
+
+
+def _near_model_top(plan: Plan, record: FlightRecord, k: int) -> bool:
+    """Return whether segment k's highest output point is within 1 km of the atmosphere's top."""
+    highest = float(record.segments[k]["apogee"]) + plan.inputs.constants.elevation
+    return highest > MAX_ALTITUDE - 1000.0
 
 
 def _previous_event(plan: Plan, k: int) -> str:
@@ -139,6 +188,11 @@ def flight_warnings(plan: Plan, record: FlightRecord, results: dict[str, list] |
                     warnings.append(
                         f"{label} has zero length: {_body_of(plan, k)} is already descending at {previous} "
                         f"(t = {t:.3f} s){_deployed_next(plan, k)}"
+                    )
+                elif end == TOUCHDOWN:
+                    warnings.append(
+                        f"{label} has zero length: {_body_of(plan, k)} is already on the ground at "
+                        f"{previous} (t = {t:.3f} s)"
                     )
                 elif end == ALTITUDE:
                     deploying = _deployed_next(plan, k).removeprefix("; ").removesuffix(" deploys then")
@@ -211,9 +265,10 @@ def build_summary(plan: Plan, record: FlightRecord, solver: dict, warnings: list
         return _number(events[column][k + 1]) if occurred[k] else None
 
     def descent_rate(k: int) -> float | None:
+        # None where the descent did not happen (no canopy, not reached, zero length)
         if k < 0 or not occurred[k] or results["zero_length"][k]:
             return None
-        return -events["vz"][k + 1]
+        return _number(-events["vz"][k + 1])
 
     def delta_v(group: tuple[int, ...]) -> float:
         x = y = z = 0.0
@@ -246,7 +301,8 @@ def build_summary(plan: Plan, record: FlightRecord, solver: dict, warnings: list
     }
 
     def per_stage(column: str) -> list | dict:
-        values = [event(k, column) for k in plan.burnouts]
+        # a boost ended by a touchdown has no burnout: its end event is the landing
+        values = [None if results["landed"][k] else event(k, column) for k in plan.burnouts]
         if len(values) == 2:  # the seed's two stages: a list, as summary.json always had
             return values
         return dict(zip(plan.stage_names, values))

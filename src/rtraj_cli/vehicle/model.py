@@ -18,7 +18,7 @@ from rtraj_cli.physics.parachutes import canopy_area
 from rtraj_cli.physics.weather import local_air
 from rtraj_cli.vehicle.config import Config, stage_key
 from rtraj_cli.vehicle.curves import DragCurve, ThrustCurve
-from rtraj_cli.vehicle.sections import Recovery, Stage
+from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS, Recovery, Stage
 from rtraj_cli.vehicle.weather import Weather, build_weather
 
 
@@ -228,8 +228,9 @@ def _check_model(config: Config, model: FlightModel) -> None:
             if canopy is not None:
                 _finite(canopy.area, f"{where}{canopy.name} canopy area")
     init = config.initial_conditions
-    x0, y0, z0 = (_finite(value, "initial_conditions: the initial position (seed eq. 2.3.11)")
-                  for value in model.initial_position)  # fmt: skip
+    for value in model.initial_position:
+        _finite(value, "initial_conditions: the initial position (seed eq. 2.3.11)")
+    z0 = model.initial_position[2]
     if z0 < 0.0:
         raise InputError(
             "initial_conditions: the mass centre starts below the ground: z0 = mass_center_height "
@@ -239,6 +240,13 @@ def _check_model(config: Config, model: FlightModel) -> None:
             "it must be >= 0: raise mass_center_height_m, or lower rail_offset_m or rail_inclination_deg"
         )
     _finite(model.site.ground_density, "launch_site: the ground air density")
+    powered = sum(stage.ignition_delay + stage.burn_time for stage in model.stages)
+    if powered / model.max_step > MAX_SOLVER_STEPS:
+        raise InputError(
+            f"solver.max_step_s = {model.max_step:g} s: the powered flight alone ({powered:.3g} s) would take "
+            f"more than {MAX_SOLVER_STEPS} solver steps, the most a flight may take (and a whole flight "
+            "takes many more): give a larger max_step_s, or leave it out (unlimited)"
+        )
 
 
 def build_model(config: Config) -> FlightModel:

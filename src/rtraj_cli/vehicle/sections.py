@@ -116,6 +116,12 @@ class Section(BaseModel):
         return keys
 
 
+MAX_SOLVER_STEPS = 200_000
+"""Solver steps a whole flight may take. A flight of the shipped vehicles takes about 2000
+(6600 at tolerances of 1e-13); each step keeps its output points, so this bounds the
+memory of a flight (about 1 GB on the reference engine) and its time."""
+
+
 class SolverSettings(Section):
     """Seed switches odereltol, odeabstol, odemaxdt, oderefine and the solver choice."""
 
