@@ -9,11 +9,12 @@ summary, warnings and errors (`rtraj_cli.flight.summary`) and the result columns
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 
-from rtraj_cli.errors import InputError
+from rtraj_cli.errors import FlightError, InputError
 from rtraj_cli.flight.characteristics import FlightResults, columns_from_points, event_columns
 from rtraj_cli.flight.plan import Plan, build_plan
 from rtraj_cli.flight.record import FlightRecord, as_columns, new_record
@@ -44,20 +45,69 @@ def results_of(plan: Plan, record: FlightRecord, model: FlightModel, method: str
     return FlightResults(trajectory or {}, event_columns(plan, record, events), summary, plan, record)
 
 
+def _solver_warnings(caught: list[warnings.WarningMessage]) -> list[str]:
+    """Return the distinct warnings numpy and scipy gave during a flight, one line each."""
+    lines = []
+    for warning in caught:
+        text = " ".join(str(warning.message).split())
+        line = f"the solver warned: {text}"
+        if line not in lines:
+            lines.append(line)
+    return lines
+
+
 def _reference(model: FlightModel, plan: Plan, progress) -> FlightResults:
     from rtraj_cli.flight import scipy_engine
 
-    record = new_record(len(plan.segments))
-    out = scipy_engine.fly(plan, record, model.method, progress)
-    check_outcome(plan, record, out.message)
-    segment = np.concatenate([np.full(len(piece[1]), piece[0]) for piece in out.pieces])
-    seq = plan.segments["number"][segment].astype(np.int8)
-    body = plan.segments["body"][segment].astype(np.int8)
-    t = np.concatenate([piece[1] for piece in out.pieces])
-    states = np.concatenate([piece[2] for piece in out.pieces])
-    points = np.concatenate([piece[3] for piece in out.pieces])
-    diag = {name: points[:, i] for i, name in enumerate(PointState._fields)}
-    return results_of(plan, record, model, model.method, columns_from_points(t, seq, body, states, diag))
+    # LSODA's convergence failures and numpy's overflows are warnings: they belong in the
+    # flight's warnings (or its error), not raw on stderr
+    with warnings.catch_warnings(record=True) as caught, np.errstate(all="warn"):
+        warnings.simplefilter("always")
+        record = new_record(len(plan.segments))
+        out = scipy_engine.fly(plan, record, model.method, progress)
+        try:
+            check_outcome(plan, record, out.message)
+        except FlightError as error:
+            notes = _solver_warnings(caught)
+            if not notes:
+                raise
+            raise FlightError(f"{error} ({'; '.join(notes)})") from None
+        segment = np.concatenate([np.full(len(piece[1]), piece[0]) for piece in out.pieces])
+        seq = plan.segments["number"][segment].astype(np.int8)
+        body = plan.segments["body"][segment].astype(np.int8)
+        t = np.concatenate([piece[1] for piece in out.pieces])
+        states = np.concatenate([piece[2] for piece in out.pieces])
+        points = np.concatenate([piece[3] for piece in out.pieces])
+        diag = {name: points[:, i] for i, name in enumerate(PointState._fields)}
+        results = results_of(plan, record, model, model.method, columns_from_points(t, seq, body, states, diag))
+    results.summary["warnings"].extend(_solver_warnings(caught))
+    return results
+
+
+def _check_launch(plan: Plan) -> None:
+    """Raise FlightError if the force law is not finite at the launch state.
+
+    The compiled engine's step-size control cannot recover from a segment that starts
+    where the force law is NaN (its steps would be NaN too): the reference force law is
+    evaluated there first, once.
+    """
+    from rtraj_cli.flight.scipy_engine import segment_parameters
+    from rtraj_cli.physics.forces import accelerations_and_forces
+
+    c = plan.inputs.constants
+    v0 = c.initial_speed
+    state = [c.x0, c.y0, c.z0, v0 * c.rail_x, v0 * c.rail_y, v0 * c.rail_z]
+    params = segment_parameters(plan.inputs, plan.rail, np.zeros(max(1, len(plan.inputs.canopies))))
+    try:
+        point = accelerations_and_forces(0.0, state, params)
+        finite = all(math.isfinite(value) for value in point)
+    except (ValueError, ArithmeticError):
+        finite = False
+    if not finite:
+        raise FlightError(
+            f"sequence {int(plan.segments[plan.rail]['number'])} ({plan.names[plan.rail]}): the forces "
+            "on the vehicle cannot be computed at launch (t = 0 s)"
+        )
 
 
 def simulate(
@@ -81,6 +131,7 @@ def simulate(
         return _reference(model, plan, progress)
     from rtraj_cli.flight import kernel
 
+    _check_launch(plan)
     if trajectory:
         # The kernel keeps every output point of a trajectory, however many: a flight without
         # them (about a millisecond) first counts the steps, so a flight that would take

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.curve_files import read_drag_curve, read_thrust_curve
 from rtraj_cli.io.file_cache import read_once
-from rtraj_cli.physics.atmosphere import temperature_offset
+from rtraj_cli.physics.atmosphere import MAX_ALTITUDE, temperature_offset
 from rtraj_cli.physics.gravity import earth_radius, sea_level_gravity
 from rtraj_cli.physics.parachutes import canopy_area
 from rtraj_cli.physics.weather import local_air
@@ -238,6 +238,13 @@ def _check_model(config: Config, model: FlightModel) -> None:
             f"{init.mass_center_height_m:g} cos({init.rail_inclination_deg:g} deg) - "
             f"{init.rail_offset_m:g} sin({init.rail_inclination_deg:g} deg) = {z0:.6g} m (seed eq. 2.3.11); "
             "it must be >= 0: raise mass_center_height_m, or lower rail_offset_m or rail_inclination_deg"
+        )
+    start = model.site.elevation + z0
+    if start > MAX_ALTITUDE:
+        raise InputError(
+            f"initial_conditions: the mass centre starts {start / 1000:.6g} km above sea level "
+            f"(launch_site.elevation_m + z0, z0 from mass_center_height_m = {init.mass_center_height_m:g} m), "
+            f"above the atmosphere model's top, {MAX_ALTITUDE / 1000:g} km"
         )
     _finite(model.site.ground_density, "launch_site: the ground air density")
     powered = sum(stage.ignition_delay + stage.burn_time for stage in model.stages)

@@ -87,7 +87,8 @@ class Section(BaseModel):
             value = data.pop(key)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 # pydantic reports ValueError as a validation error; a TypeError would escape
-                raise ValueError(f"{key}: must be a number, got {value!r}")
+                what = f"not a boolean, got {str(value).lower()}" if isinstance(value, bool) else f"got {value!r}"
+                raise ValueError(f"{key}: must be a number, {what}")
             try:
                 data[f"{base}_{next(iter(accepted))}"] = accepted[given[0]](float(value))
             except OverflowError:
