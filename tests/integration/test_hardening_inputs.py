@@ -327,3 +327,30 @@ def test_run_prints_no_raw_warning(tmp_path):
 def test_input_error_is_an_input_error():
     with pytest.raises(InputError):
         validate_config({**spaceport_raw(), "title": math.nan})
+
+
+@pytest.mark.parametrize(
+    "setting", ["stage1.thrust_scale=1e308", "stage1.burn_time_scale=1e-300", "stage1.burn_time_scale=1e300",
+                "stage2.drag_scale=1e308"],
+)  # fmt: skip
+def test_scale_factors_are_bounded_before_their_arithmetic_overflows(setting):
+    # these gave a traceback (OverflowError, ZeroDivisionError) or raw RuntimeWarnings in check
+    result = invoke("check", SPACEPORT, "--set", setting)
+    assert result.exit_code == 2
+    assert setting.split("=")[0] in error_line(result)
+
+
+def test_an_overflow_while_building_the_model_is_an_input_error(monkeypatch):
+    import numpy as np
+
+    from rtraj_cli.vehicle import model as model_module
+
+    original = model_module._build_model
+
+    def overflowing(config):
+        np.array([1e308]) * 10.0  # what a curve's scaling did with a huge factor
+        return original(config)
+
+    monkeypatch.setattr(model_module, "_build_model", overflowing)
+    with pytest.raises(InputError, match="overflow"):
+        build_model(load_config(SPACEPORT))

@@ -179,7 +179,7 @@ def test_check_never_fails_with_a_traceback(tmp_path, changes):
 # A flight needs values near its own: each numeric key (its configured value, or the
 # schema's default) is multiplied by a factor, so most examples pass the schema and fly.
 FACTORS = st.one_of(
-    st.sampled_from([0.0, 1e-9, 1e-3, 0.1, 0.5, 0.9, 0.99, 1.01, 1.1, 2.0, 10.0, 1e3, 1e9, -1.0]),
+    st.sampled_from([0.0, 1e-300, 1e-9, 1e-3, 0.1, 0.5, 0.9, 0.99, 1.01, 1.1, 2.0, 10.0, 1e3, 1e9, 1e300, -1.0]),
     st.floats(min_value=0.0, max_value=20.0),
 )
 

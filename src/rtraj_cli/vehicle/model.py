@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.curve_files import read_drag_curve, read_thrust_curve
 from rtraj_cli.io.file_cache import read_once
@@ -262,7 +264,13 @@ def build_model(config: Config) -> FlightModel:
     Raises InputError for a configuration whose derived values cannot be flown (see
     `_check_model`).
     """
-    model = _build_model(config)
+    # an overflow in the curves' arithmetic is an input the flight cannot use, not a
+    # RuntimeWarning on stderr
+    with np.errstate(over="raise"):
+        try:
+            model = _build_model(config)
+        except (FloatingPointError, OverflowError, ZeroDivisionError) as error:
+            raise InputError(f"the configuration's values overflow when the flight model is built ({error})") from None
     _check_model(config, model)
     return model
 

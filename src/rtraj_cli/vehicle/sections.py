@@ -331,6 +331,11 @@ def parse_utc(text: str):
     return moment.astimezone(dt.UTC)
 
 
+MAX_SCALE = 1000.0
+"""The largest factor of a stage's thrust_scale, drag_scale and burn_time_scale (and
+1 / MAX_SCALE the smallest burn_time_scale)."""
+
+
 class Stage(Section):
     """Seed rocketParams for one stage: L, fn, fw, fz, od, mf, m0, tbFT, MaCd.
 
@@ -361,10 +366,12 @@ class Stage(Section):
     motor: str | None = None  # which motor of a thrust file holding several (its designation)
     drag_curve: str
     # Scale factors for what-ifs and dispersions: thrust x thrust_scale; the curve
-    # stretched in time by burn_time_scale at constant impulse; Cd x drag_scale.
-    thrust_scale: float = Field(1.0, gt=0)
-    burn_time_scale: float = Field(1.0, gt=0)
-    drag_scale: float = Field(1.0, gt=0)
+    # stretched in time by burn_time_scale at constant impulse; Cd x drag_scale. Bounded
+    # at a factor of 1000 either way: beyond that it is another motor or body, and the
+    # curves' arithmetic overflows (a 1e-300 stretch divides the thrust by it).
+    thrust_scale: float = Field(1.0, gt=0, le=MAX_SCALE)
+    burn_time_scale: float = Field(1.0, ge=1 / MAX_SCALE, le=MAX_SCALE)
+    drag_scale: float = Field(1.0, gt=0, le=MAX_SCALE)
     # [[stages]] only: from the burnout of the stage below to this stage's ignition
     ignition_delay_s: float | None = Field(None, ge=0)
     spent_drag_curve: str | None = None
