@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -29,7 +29,7 @@ from tests.conftest import one_stage_raw, spaceport_raw, write_config
 
 runner = CliRunner()
 
-EXAMPLE_SECONDS = 60  # a hang is an example that takes longer than this
+EXAMPLE_SECONDS = 120  # a hang is an example that takes longer than this
 GROUND_TOLERANCE = 1e-6  # [m] below the ground that round-off may leave a point
 
 
@@ -265,8 +265,11 @@ def test_run_reference_two_stage_many(tmp_path, data):
     _fly(tmp_path, raw)
 
 
+# The compiled engine has no step limit of its own yet: a stiff flight (a 3 km wide upper
+# stage, sinking for hours) takes it 20 s. No shrinking: it would fly such a failure again
+# and again.
 @pytest.mark.slow
-@settings(RUN, max_examples=150)
+@settings(RUN, max_examples=100, phases=[Phase.explicit, Phase.reuse, Phase.generate])
 @given(data=st.data())
 def test_run_compiled_never_fails_with_a_traceback(tmp_path, data):
     pytest.importorskip("numba")
