@@ -354,3 +354,24 @@ def test_an_overflow_while_building_the_model_is_an_input_error(monkeypatch):
     monkeypatch.setattr(model_module, "_build_model", overflowing)
     with pytest.raises(InputError, match="overflow"):
         build_model(load_config(SPACEPORT))
+
+
+def test_tolerances_below_what_double_precision_gives_are_refused():
+    # absolute_tolerance = 1e-300 made the compiled engine divide by zero (a traceback)
+    for key in ("absolute_tolerance", "relative_tolerance"):
+        result = invoke("check", SPACEPORT, "--set", f"solver.{key}=1e-300")
+        assert result.exit_code == 2
+        assert f"solver.{key}: Input should be greater than or equal to 1e-13" in error_line(result)
+
+
+@pytest.mark.slow
+def test_an_arithmetic_error_of_the_compiled_kernel_is_a_flight_error(monkeypatch):
+    pytest.importorskip("numba")
+    from rtraj_cli.flight import kernel
+
+    def dividing(*args, **kwargs):
+        raise ZeroDivisionError("division by zero")
+
+    monkeypatch.setattr(kernel, "fly_compiled", dividing)
+    with pytest.raises(FlightError, match=r"compiled engine could not fly this configuration \(division by zero\)"):
+        simulate(build_model(load_config(SPACEPORT)), "compiled")

@@ -132,9 +132,17 @@ def simulate(
     from rtraj_cli.flight import kernel
 
     _check_launch(plan)
-    if trajectory:
-        # The kernel keeps every output point of a trajectory, however many: a flight without
-        # them (about a millisecond) first counts the steps, so a flight that would take
-        # more than a flight may is refused before its points are kept.
-        check_steps(plan, kernel.fly_compiled(model, plan, trajectory=False).record)
-    return kernel.fly_compiled(model, plan, trajectory)
+    try:
+        if trajectory:
+            # The kernel keeps every output point of a trajectory, however many: a flight
+            # without them (about a millisecond) first counts the steps, so a flight that
+            # would take more than a flight may is refused before its points are kept.
+            check_steps(plan, kernel.fly_compiled(model, plan, trajectory=False).record)
+        return kernel.fly_compiled(model, plan, trajectory)
+    except ArithmeticError as error:
+        # numba raises Python's errors for a float division by zero: the record of where is
+        # inside the kernel, so the error can only say what
+        raise FlightError(
+            f"the compiled engine could not fly this configuration ({error}); "
+            "--solver reference names the sequence and time where it fails"
+        ) from None

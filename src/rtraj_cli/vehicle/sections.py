@@ -123,14 +123,20 @@ MAX_SOLVER_STEPS = 200_000
 memory of a flight (about 1 GB on the reference engine) and its time."""
 
 
+MIN_TOLERANCE = 1e-13
+"""The smallest relative and absolute tolerance of the solver."""
+
+
 class SolverSettings(Section):
     """Seed switches odereltol, odeabstol, odemaxdt, oderefine and the solver choice."""
 
     quantities: ClassVar = {"max_step": units.TIME, "max_sequence_time": units.TIME}
 
     method: Literal[SOLVER_METHODS] = "LSODA"
-    relative_tolerance: float = Field(1e-8, gt=0, lt=1)
-    absolute_tolerance: float = Field(1e-6, gt=0, lt=1)
+    # Below 1e-13 a tolerance asks more than double precision gives (scipy raises a
+    # relative one below 100 eps with a warning; the compiled engine's step control divides by zero)
+    relative_tolerance: float = Field(1e-8, ge=MIN_TOLERANCE, lt=1)
+    absolute_tolerance: float = Field(1e-6, ge=MIN_TOLERANCE, lt=1)
     max_step_s: float = Field(math.inf, gt=0, allow_inf_nan=True)  # inf: unlimited
     refine: int = Field(4, ge=1, le=100)
     max_sequence_time_s: float = Field(36000.0, gt=0)
