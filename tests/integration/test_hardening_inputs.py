@@ -361,7 +361,7 @@ def test_tolerances_below_what_double_precision_gives_are_refused():
     for key in ("absolute_tolerance", "relative_tolerance"):
         result = invoke("check", SPACEPORT, "--set", f"solver.{key}=1e-300")
         assert result.exit_code == 2
-        assert f"solver.{key}: Input should be greater than or equal to 1e-13" in error_line(result)
+        assert f"solver.{key}: Input should be greater than or equal to 0.0000000000001, got 1e-300" in error_line(result)
 
 
 @pytest.mark.slow
