@@ -156,7 +156,7 @@ def _changes(keys: list[tuple[str, ...]], count: int):
 
 
 PROPERTY = settings(
-    max_examples=60, deadline=None, database=None, derandomize=True,
+    max_examples=100, deadline=None, database=None, derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )  # fmt: skip
 
@@ -245,7 +245,7 @@ def _fly(tmp_path: Path, raw: dict, *options) -> None:
         assert result.output.startswith("rtraj: error: "), result.output
 
 
-RUN = settings(PROPERTY, max_examples=30)
+RUN = settings(PROPERTY, max_examples=50)
 
 
 @RUN
