@@ -17,6 +17,10 @@ names the event as events.parquet does ("stage 2 burnout", not "stage-2 burnout"
 compiled engine now gives the zero-length warnings the reference engine always gave (one
 driver for both). Each engine's warnings are therefore the reference's (the compiled
 engine's numbers in them to its own precision).
+
+A third deliberate change (issue 10): a stage's burnout that a touchdown came before is
+null in summary.json; the baseline held the touchdown's time, altitude and speed there
+(in "apogee_in_staging_coast" the vehicle lands while stage 2 fires).
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ from tests.conftest import ROOT
 BASELINE = json.loads((ROOT / "tests" / "data" / "baseline" / "baseline.json").read_text())
 TOLERANCE = {"reference": 1e-9, "compiled": 1e-7}
 NOT_RESULTS = ("version", "warnings", "solver")
+# the stages (0-based) of a case whose burnout a touchdown came before: null since issue 10
+LANDED_BEFORE_BURNOUT = {"apogee_in_staging_coast": (1,)}
 CASES = [
     (name, solver)
     for name, case in BASELINE["cases"].items()
@@ -95,6 +101,9 @@ def test_summary_and_events_are_unchanged(flown, name, solver):
     results = flown(name, solver)
     summary = {k: v for k, v in results.summary.items() if k not in NOT_RESULTS}
     expected = {k: v for k, v in old["summary"].items() if k not in NOT_RESULTS}
+    for stage in LANDED_BEFORE_BURNOUT.get(name, ()):
+        for key in ("burnout_altitude_m", "burnout_time_s", "burnout_speed_m_s"):
+            expected[key] = [None if i == stage else value for i, value in enumerate(expected[key])]
     problems = _differences(expected, summary, TOLERANCE[solver])
     vehicle = [i for i, body in enumerate(results.events["body"]) if body == 0]
     events = {key: [values[i] for i in vehicle] for key, values in results.events.items() if key != "body"}

@@ -61,7 +61,7 @@ def _reference(model: FlightModel, plan: Plan, progress) -> FlightResults:
 
     # LSODA's convergence failures and numpy's overflows are warnings: they belong in the
     # flight's warnings (or its error), not raw on stderr
-    with warnings.catch_warnings(record=True) as caught, np.errstate(all="warn"):
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         record = new_record(len(plan.segments))
         out = scipy_engine.fly(plan, record, model.method, progress)

@@ -397,7 +397,7 @@ class Stage(Section):
         """Characteristic area A = pi/4 od^2 + fw fz fn [m^2] (seed §1.2.2)."""
         # products, not powers: a huge diameter gives inf (caught by build_model), not OverflowError
         diameter = self.outer_diameter_m
-        return math.pi / 4 * diameter * diameter + self.fin_width_m * self.fin_thickness_m * self.fin_count
+        return math.pi / 4 * (diameter * diameter) + self.fin_width_m * self.fin_thickness_m * self.fin_count
 
 
 class Staging(Section):
