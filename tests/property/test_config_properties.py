@@ -84,12 +84,15 @@ VALUES = st.one_of(
 
 
 def _table(raw: dict, path: tuple[str, ...]) -> dict:
+    """Return the table holding a key path's key, made (or made a table again) on the way."""
     table = raw
     for part in path[:-1]:
         if part == "stages":
             table = table["stages"][0]
             continue
-        table = table.setdefault(part, {})
+        if not isinstance(table.get(part), dict):
+            table[part] = {}
+        table = table[part]
     return table
 
 
@@ -189,6 +192,8 @@ def _current(raw: dict, path: tuple[str, ...]):
     table = raw
     for part in path[:-1]:
         table = table["stages"][0] if part == "stages" else table.get(part, {})
+        if not isinstance(table, dict):
+            return None
     if path[-1] in table:
         return table[path[-1]]
     section = TABLES.get(path[-2] if len(path) > 1 else "")
