@@ -26,9 +26,10 @@ from rtraj_cli.flight.events import (
     event_value,
     settle,
 )
+from rtraj_cli.flight.parameters import segment_parameters
 from rtraj_cli.flight.plan import FlightInputs, Plan
 from rtraj_cli.flight.record import FlightRecord, accumulate_points
-from rtraj_cli.physics.forces import ForceParameters, PointState, accelerations_and_forces
+from rtraj_cli.physics.forces import PointState, accelerations_and_forces
 from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS
 
 FIELDS = len(PointState._fields)
@@ -58,34 +59,6 @@ class ReferenceOutput:
         """Return segment k's times, states and PointState rows, its pieces joined."""
         pieces = [p for p in self.pieces if p[0] == k]
         return tuple(np.concatenate([p[i] for p in pieces]) for i in (1, 2, 3))
-
-
-def segment_parameters(inputs: FlightInputs, k: int, deploy_times) -> ForceParameters:
-    """Return the force law's parameters of segment k, as Python floats (fast in Python)."""
-    c = inputs.constants
-    segment = inputs.segments[k]
-    configuration = inputs.configurations[segment["configuration"]]
-    motor = int(segment["motor"])
-    if motor >= 0:
-        row = inputs.motors[motor]
-        thrust_curve, burn_time, ignition = int(row["thrust_curve"]), float(row["burn_time"]), float(row["ignition_time"])
-    else:
-        thrust_curve, burn_time, ignition = -1, 0.0, 0.0
-    open_canopies = int(segment["open_canopies"])
-    canopies = tuple(
-        (float(row["area"]), float(row["cd"]), float(row["inflation_time"]), float(deploy_times[i]))
-        for i, row in enumerate(inputs.canopies)
-        if open_canopies & (1 << i)
-    )
-    return ForceParameters(
-        c.elevation, c.radius, c.sea_level_gravity, c.temperature_offset, c.ground_density,
-        float(configuration["reference_area"]), float(configuration["length"]),
-        int(configuration["drag_curve"]), thrust_curve, burn_time, ignition,
-        float(segment["mass"]), float(segment["mass_rate"]), float(segment["mass_time"]),
-        canopies, c.seed_drag, bool(segment["on_rail"]), c.rail_x, c.rail_y, c.rail_z,
-        c.stochastic and segment["body"] == 0, inputs.factors, inputs.curves, inputs.wind,
-        inputs.atmosphere,
-    )  # fmt: skip
 
 
 class _Event:

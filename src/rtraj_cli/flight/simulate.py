@@ -91,7 +91,7 @@ def _check_launch(plan: Plan) -> None:
     where the force law is NaN (its steps would be NaN too): the reference force law is
     evaluated there first, once.
     """
-    from rtraj_cli.flight.scipy_engine import segment_parameters
+    from rtraj_cli.flight.parameters import segment_parameters
     from rtraj_cli.physics.forces import accelerations_and_forces
 
     c = plan.inputs.constants
