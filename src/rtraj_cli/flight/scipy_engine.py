@@ -17,10 +17,20 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from rtraj_cli.flight import driver
-from rtraj_cli.flight.events import DIRECTION, OK, STEP_FAILED, event_value, settle
+from rtraj_cli.flight.events import (
+    DIRECTION,
+    OK,
+    OUT_OF_MODEL,
+    STEP_FAILED,
+    STEP_LIMIT,
+    event_value,
+    settle,
+)
+from rtraj_cli.flight.parameters import segment_parameters
 from rtraj_cli.flight.plan import FlightInputs, Plan
 from rtraj_cli.flight.record import FlightRecord, accumulate_points
-from rtraj_cli.physics.forces import ForceParameters, PointState, accelerations_and_forces
+from rtraj_cli.physics.forces import PointState, accelerations_and_forces
+from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS
 
 FIELDS = len(PointState._fields)
 
@@ -37,6 +47,7 @@ class ReferenceOutput:
         self.numbers = [int(n) for n in inputs.segments["number"]]
         self.progress = progress
         self.message = ""  # the solver's own words when it fails
+        self.steps = 0  # solver steps taken so far, against MAX_SOLVER_STEPS
         # (segment, times (n,), states (n, 6), PointState rows (n, 25)) in flight order
         self.pieces: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
 
@@ -50,34 +61,6 @@ class ReferenceOutput:
         return tuple(np.concatenate([p[i] for p in pieces]) for i in (1, 2, 3))
 
 
-def segment_parameters(inputs: FlightInputs, k: int, deploy_times) -> ForceParameters:
-    """Return the force law's parameters of segment k, as Python floats (fast in Python)."""
-    c = inputs.constants
-    segment = inputs.segments[k]
-    configuration = inputs.configurations[segment["configuration"]]
-    motor = int(segment["motor"])
-    if motor >= 0:
-        row = inputs.motors[motor]
-        thrust_curve, burn_time, ignition = int(row["thrust_curve"]), float(row["burn_time"]), float(row["ignition_time"])
-    else:
-        thrust_curve, burn_time, ignition = -1, 0.0, 0.0
-    open_canopies = int(segment["open_canopies"])
-    canopies = tuple(
-        (float(row["area"]), float(row["cd"]), float(row["inflation_time"]), float(deploy_times[i]))
-        for i, row in enumerate(inputs.canopies)
-        if open_canopies & (1 << i)
-    )
-    return ForceParameters(
-        c.elevation, c.radius, c.sea_level_gravity, c.temperature_offset, c.ground_density,
-        float(configuration["reference_area"]), float(configuration["length"]),
-        int(configuration["drag_curve"]), thrust_curve, burn_time, ignition,
-        float(segment["mass"]), float(segment["mass_rate"]), float(segment["mass_time"]),
-        canopies, c.seed_drag, bool(segment["on_rail"]), c.rail_x, c.rail_y, c.rail_z,
-        c.stochastic and segment["body"] == 0, inputs.factors, inputs.curves, inputs.wind,
-        inputs.atmosphere,
-    )  # fmt: skip
-
-
 class _Event:
     """An event of rtraj_cli.flight.events as solve_ivp takes it."""
 
@@ -87,6 +70,27 @@ class _Event:
 
     def __call__(self, t: float, s) -> float:
         return event_value(self.kind, s, self.constants)
+
+
+class _StepLimit(Exception):
+    """The flight reached MAX_SOLVER_STEPS."""
+
+
+class _StepCounter:
+    """A non-terminal event that never fires: solve_ivp evaluates it once per step, so it
+    counts the steps, and stops the solve (raising _StepLimit) past the flight's budget."""
+
+    terminal = False
+    direction = 0.0
+
+    def __init__(self, budget: int):
+        self.calls, self.budget = 0, budget
+
+    def __call__(self, t: float, s) -> float:
+        self.calls += 1
+        if self.calls > self.budget:
+            raise _StepLimit
+        return 1.0
 
 
 def _output_times(solution, refine: int) -> np.ndarray:
@@ -103,7 +107,10 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
     """Integrate segment k with solve_ivp; see rtraj_cli.flight.driver for the contract."""
     c = params
 
+    last = [float(t0)]  # the latest time the force law was evaluated at, for messages
+
     def rhs(t, s):
+        last[0] = t
         a = accelerations_and_forces(t, s, c)
         return [s[3], s[4], s[5], a.ax, a.ay, a.az]
 
@@ -115,11 +122,23 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
             return plain(t, s)
 
     events = [_Event(int(kind), bool(stop), constants) for kind, stop in zip(kinds, terminal)]
+    counter = _StepCounter(MAX_SOLVER_STEPS - out.steps + 1)  # + 1: it is also called at the start
     rtol, atol, max_step, refine = out.settings
-    solution = solve_ivp(
-        rhs, (float(t0), float(t_end)), np.asarray(y0, dtype=float), method=out.method,
-        rtol=rtol, atol=atol, max_step=max_step, events=events or None, dense_output=True,
-    )  # fmt: skip
+    y0 = np.asarray(y0, dtype=float)
+    try:
+        solution = solve_ivp(
+            rhs, (float(t0), float(t_end)), y0, method=out.method, rtol=rtol, atol=atol,
+            max_step=max_step, events=[*events, counter], dense_output=True,
+        )  # fmt: skip
+    except _StepLimit:
+        out.message = f"more than {MAX_SOLVER_STEPS} solver steps"
+        return last[0], y0, -1, STEP_LIMIT, np.nan, None
+    except (ValueError, ArithmeticError) as error:
+        # the force law raised (an altitude outside the atmosphere model, an overflow) or
+        # the solver met values it cannot use (an event root finder given NaN)
+        out.message = str(error)
+        return last[0], y0, -1, OUT_OF_MODEL, np.nan, None
+    out.steps += len(solution.t) - 1
     if solution.status == -1:
         out.message = solution.message
         return float(solution.t[-1]), np.asarray(solution.y[:, -1]), -1, STEP_FAILED, np.nan, None

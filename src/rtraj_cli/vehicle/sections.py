@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from rtraj_cli.columns import LAST_SEQUENCE
 from rtraj_cli.physics.parachutes import DROGUE_INFLATION_TIME, MAIN_INFLATION_TIME, PARACHUTE_CD
@@ -46,10 +46,26 @@ def parse_sequence_range(text: str) -> tuple[int, int]:
     return first, last
 
 
-class Section(BaseModel):
-    """A configuration table: unknown keys rejected, unit-suffixed keys converted to SI."""
+def _takes_bool(annotation: Any) -> bool:
+    """Return whether a field's annotation accepts a bool (bool itself, or a union holding it)."""
+    return annotation is bool or bool in getattr(annotation, "__args__", ())
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+
+def _is_number(annotation: Any) -> bool:
+    """Return whether a field's annotation is a number (int or float, or optionally one)."""
+    return annotation in (int, float) or any(arg in (int, float) for arg in getattr(annotation, "__args__", ()))
+
+
+class Section(BaseModel):
+    """A configuration table: unknown keys rejected, unit-suffixed keys converted to SI.
+
+    Every number must be finite: an infinite diameter or drag scale, or NaN anywhere,
+    has no flight (the keys where infinity means "unlimited" say so with
+    ``allow_inf_nan=True``). A TOML boolean is not a number (pydantic would read
+    ``true`` as 1).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     # quantity base name -> accepted unit suffixes (the first is the stored, SI one)
     quantities: ClassVar[dict[str, dict]] = {}
@@ -71,9 +87,22 @@ class Section(BaseModel):
             value = data.pop(key)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 # pydantic reports ValueError as a validation error; a TypeError would escape
-                raise ValueError(f"{key}: must be a number, got {value!r}")
-            data[f"{base}_{next(iter(accepted))}"] = accepted[given[0]](float(value))
+                what = f"not a boolean, got {str(value).lower()}" if isinstance(value, bool) else f"got {value!r}"
+                raise ValueError(f"{key}: must be a number, {what}")
+            try:
+                data[f"{base}_{next(iter(accepted))}"] = accepted[given[0]](float(value))
+            except OverflowError:
+                raise ValueError(f"{key}: {value!r} is too large") from None
         return data
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_numbers(cls, value: Any, info: ValidationInfo) -> Any:
+        if isinstance(value, bool):
+            annotation = cls.model_fields[info.field_name].annotation
+            if _is_number(annotation) and not _takes_bool(annotation):
+                raise ValueError(f"must be a number, not a boolean, got {str(value).lower()}")
+        return value
 
     @classmethod
     def accepted_keys(cls) -> list[str]:
@@ -88,15 +117,27 @@ class Section(BaseModel):
         return keys
 
 
+MAX_SOLVER_STEPS = 200_000
+"""Solver steps a whole flight may take. A flight of the shipped vehicles takes about 2000
+(6600 at tolerances of 1e-13); each step keeps its output points, so this bounds the
+memory of a flight (about 1 GB on the reference engine) and its time."""
+
+
+MIN_TOLERANCE = 1e-13
+"""The smallest relative and absolute tolerance of the solver."""
+
+
 class SolverSettings(Section):
     """Seed switches odereltol, odeabstol, odemaxdt, oderefine and the solver choice."""
 
     quantities: ClassVar = {"max_step": units.TIME, "max_sequence_time": units.TIME}
 
     method: Literal[SOLVER_METHODS] = "LSODA"
-    relative_tolerance: float = Field(1e-8, gt=0, lt=1)
-    absolute_tolerance: float = Field(1e-6, gt=0, lt=1)
-    max_step_s: float = Field(math.inf, gt=0)
+    # Below 1e-13 a tolerance asks more than double precision gives (scipy raises a
+    # relative one below 100 eps with a warning; the compiled engine's step control divides by zero)
+    relative_tolerance: float = Field(1e-8, ge=MIN_TOLERANCE, lt=1)
+    absolute_tolerance: float = Field(1e-6, ge=MIN_TOLERANCE, lt=1)
+    max_step_s: float = Field(math.inf, gt=0, allow_inf_nan=True)  # inf: unlimited
     refine: int = Field(4, ge=1, le=100)
     max_sequence_time_s: float = Field(36000.0, gt=0)
     drag_model: Literal[DRAG_MODELS] = "drag-area-sum"
@@ -136,7 +177,8 @@ class StochasticSettings(Section):
     bound: float = Field(0.0, gt=-1, lt=1)
     max_bound: float = Field(0.0, gt=-1, lt=1)
     seed: int = Field(0, ge=0)
-    interval_s: float = Field(0.05, gt=0)
+    # the noise is drawn for the whole flight on this grid: a finer one costs memory, no accuracy
+    interval_s: float = Field(0.05, ge=1e-3)
 
 
 class LaunchSite(Section):
@@ -156,7 +198,9 @@ class LaunchSite(Section):
     name: str = ""
     latitude_deg: float = Field(ge=-90, le=90)
     elevation_m: float = Field(gt=-86, lt=6200)
-    ground_temperature_K: float | None = Field(None, gt=0)
+    # -100 degC .. 100 degC: beyond any air at the ground, and above the lower bound the
+    # offset air stays above 0 K up to 1000 km from any allowed elevation
+    ground_temperature_K: float | None = Field(None, gt=173.15, lt=373.15)
     rail_length_m: float = Field(gt=0)
     longitude_deg: float | None = Field(None, ge=-180, le=180)
     x_heading_deg: float = Field(90.0, ge=0, lt=360)
@@ -293,6 +337,11 @@ def parse_utc(text: str):
     return moment.astimezone(dt.UTC)
 
 
+MAX_SCALE = 1000.0
+"""The largest factor of a stage's thrust_scale, drag_scale and burn_time_scale (and
+1 / MAX_SCALE the smallest burn_time_scale)."""
+
+
 class Stage(Section):
     """Seed rocketParams for one stage: L, fn, fw, fz, od, mf, m0, tbFT, MaCd.
 
@@ -323,10 +372,12 @@ class Stage(Section):
     motor: str | None = None  # which motor of a thrust file holding several (its designation)
     drag_curve: str
     # Scale factors for what-ifs and dispersions: thrust x thrust_scale; the curve
-    # stretched in time by burn_time_scale at constant impulse; Cd x drag_scale.
-    thrust_scale: float = Field(1.0, gt=0)
-    burn_time_scale: float = Field(1.0, gt=0)
-    drag_scale: float = Field(1.0, gt=0)
+    # stretched in time by burn_time_scale at constant impulse; Cd x drag_scale. Bounded
+    # at a factor of 1000 either way: beyond that it is another motor or body, and the
+    # curves' arithmetic overflows (a 1e-300 stretch divides the thrust by it).
+    thrust_scale: float = Field(1.0, gt=0, le=MAX_SCALE)
+    burn_time_scale: float = Field(1.0, ge=1 / MAX_SCALE, le=MAX_SCALE)
+    drag_scale: float = Field(1.0, gt=0, le=MAX_SCALE)
     # [[stages]] only: from the burnout of the stage below to this stage's ignition
     ignition_delay_s: float | None = Field(None, ge=0)
     spent_drag_curve: str | None = None
@@ -344,7 +395,9 @@ class Stage(Section):
     @property
     def reference_area_m2(self) -> float:
         """Characteristic area A = pi/4 od^2 + fw fz fn [m^2] (seed §1.2.2)."""
-        return math.pi / 4 * self.outer_diameter_m**2 + self.fin_width_m * self.fin_thickness_m * self.fin_count
+        # products, not powers: a huge diameter gives inf (caught by build_model), not OverflowError
+        diameter = self.outer_diameter_m
+        return math.pi / 4 * (diameter * diameter) + self.fin_width_m * self.fin_thickness_m * self.fin_count
 
 
 class Staging(Section):
