@@ -34,7 +34,16 @@ from rtraj_cli.flight.dopri import (
     initial_step,
     pchip_value,
 )
-from rtraj_cli.flight.events import DIRECTION, OK, STEP_FAILED, EventConstants, event_value, settle
+from rtraj_cli.flight.events import (
+    DIRECTION,
+    MAX_SOLVER_STEPS,
+    OK,
+    STEP_FAILED,
+    STEP_LIMIT,
+    EventConstants,
+    event_value,
+    settle,
+)
 from rtraj_cli.flight.record import accumulate_point
 from rtraj_cli.physics.forces import ForceParameters, PointState
 
@@ -245,6 +254,9 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
     t = t0
     f, K, y_new, work, stage, Q, g = workspace
     nfev = 2  # the derivative at t0 and the initial step's
+    step_budget = MAX_SOLVER_STEPS  # of the whole flight: less what its segments took so far
+    for j in range(len(record.segments)):
+        step_budget -= record.segments[j]["steps"]
     for e in range(n_events):
         g[e] = event_value(kinds[e], y, constants)
     point = record_point(k, t, y, params, record, out)
@@ -261,7 +273,7 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
             h_abs = min_step
         accepted = rejected = False
         while not accepted:
-            if h_abs < min_step:
+            if not h_abs >= min_step:  # a NaN step size fails too, rather than loop for ever
                 status = STEP_FAILED
                 break
             t_new = t + h_abs
@@ -317,6 +329,9 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
         if status != OK:
             break
         steps += 1
+        if steps > step_budget:
+            status = STEP_LIMIT
+            break
         t_old = t
         for i in range(6):
             for j in range(4):

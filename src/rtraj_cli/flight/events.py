@@ -32,7 +32,13 @@ NO_LIFTOFF = 3  # thrust never exceeds the along-rail weight before burnout
 STILL_ON_RAIL = 4  # the vehicle moved but is still on the rail at burnout
 RAIL_STALLS = 5  # the vehicle stopped on the rail too many times
 OUT_OF_MODEL = 6  # the force law could not be evaluated there (above the atmosphere's top, ...)
-STEP_LIMIT = 7  # the flight took more than vehicle.sections.MAX_SOLVER_STEPS steps
+STEP_LIMIT = 7  # the flight took more than MAX_SOLVER_STEPS steps
+
+MAX_SOLVER_STEPS = 200_000
+"""Solver steps a whole flight may take. A flight of the shipped vehicles takes about 2000
+(6600 at tolerances of 1e-13); each step keeps its output points, so this bounds the
+memory of a flight (about 1 GB on the reference engine) and its time. Here, in a module
+the compiled kernel is built from, so that a change of it recompiles the kernel."""
 
 
 class EventConstants(NamedTuple):

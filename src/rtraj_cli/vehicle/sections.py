@@ -13,6 +13,7 @@ from typing import Any, ClassVar, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 from rtraj_cli.columns import LAST_SEQUENCE
+from rtraj_cli.flight.events import MAX_SOLVER_STEPS  # noqa: F401 - re-exported beside the other limits
 from rtraj_cli.physics.parachutes import DROGUE_INFLATION_TIME, MAIN_INFLATION_TIME, PARACHUTE_CD
 from rtraj_cli.vehicle import units
 
@@ -115,12 +116,6 @@ class Section(BaseModel):
             else:
                 keys.extend(f"{base}_{suffix}" for suffix in cls.quantities[base])
         return keys
-
-
-MAX_SOLVER_STEPS = 200_000
-"""Solver steps a whole flight may take. A flight of the shipped vehicles takes about 2000
-(6600 at tolerances of 1e-13); each step keeps its output points, so this bounds the
-memory of a flight (about 1 GB on the reference engine) and its time."""
 
 
 MIN_TOLERANCE = 1e-13
