@@ -17,6 +17,7 @@ from pathlib import Path
 from rtraj_cli import __version__
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.results import CONFIG_FILE, is_campaign, read_results
+from rtraj_cli.present.run_tables import format_cell as _fmt
 
 TEMPLATE = "report.html.j2"
 # The report's figures: a flight's (present.plots.FIGURES) and a campaign's, in this order.
@@ -27,13 +28,6 @@ CAMPAIGN_FIGURES = ("landing", "convergence", "apogee_histogram")
 UNIT_SUFFIXES = (("_m_s", "m/s"), ("_m", "m"), ("_s", "s"), ("_pa", "Pa"))
 
 
-def _fmt(value, digits: int = 6) -> str:
-    """Return a number for a table cell: 6 significant digits, '-' for a missing one."""
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}" if math.isfinite(value) else str(value)
-    return str(value)
 
 
 def _png(figure) -> str:

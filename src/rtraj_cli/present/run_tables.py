@@ -7,7 +7,8 @@ import math
 from rich.table import Table
 
 
-def _fmt(value, digits: int = 6) -> str:
+def format_cell(value, digits: int = 6) -> str:
+    """Return a number for a table cell: 6 significant digits, '-' for a missing one."""
     if value is None:
         return "-"
     if isinstance(value, float):
@@ -74,7 +75,7 @@ def summary_tables(summary: dict, events: dict) -> list[Table]:
     figures.add_column("unit")
     rows = summary_rows(summary)
     for name, value, unit in rows:
-        figures.add_row(name, _fmt(value), unit)
+        figures.add_row(name, format_cell(value), unit)
     tables = [table, figures]
     if summary.get("bodies"):
         spent = Table(title="Spent stages", title_justify="left", box=None, header_style="bold")
@@ -84,9 +85,9 @@ def summary_tables(summary: dict, events: dict) -> list[Table]:
         for body in summary["bodies"]:
             impact = "-" if body["impact_x_m"] is None else f"{body['impact_x_m']:.0f}, {body['impact_y_m']:.0f}"
             spent.add_row(
-                body["name"], _fmt(body["separation_time_s"], 5), _fmt(body["apogee_m"], 6),
-                _fmt(body["impact_time_s"], 5), impact, _fmt(body["impact_range_m"], 5),
-                _fmt(body["impact_speed_m_s"], 4),
+                body["name"], format_cell(body["separation_time_s"], 5), format_cell(body["apogee_m"], 6),
+                format_cell(body["impact_time_s"], 5), impact, format_cell(body["impact_range_m"], 5),
+                format_cell(body["impact_speed_m_s"], 4),
             )  # fmt: skip
         tables.append(spent)
     return tables
