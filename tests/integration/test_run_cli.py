@@ -243,3 +243,18 @@ def test_check_validates_the_dispersion_table(tmp_path):
     assert good.exit_code == 0
     # printed as plain text: rich markup would have swallowed the bracketed table name
     assert "  [dispersion]: 1 dispersed inputs\n" in good.stdout
+
+
+def test_run_without_plots_loads_no_plotting_library(tmp_path):
+    """A run with display.plots off imports neither matplotlib nor numba (issue 14: import
+    only what the chosen path needs; matplotlib alone took 0.4 s of a 1.5 s run)."""
+    code = (
+        "import sys\n"
+        "from rtraj_cli.cli.app import app\n"
+        f"sys.argv = ['rtraj', 'run', {str(SPACEPORT)!r}, '-q', '-o', {str(tmp_path / 'out')!r}]\n"
+        "try:\n    app()\nexcept SystemExit as done:\n    assert not done.code, done.code\n"
+        "print(sorted(m for m in ('matplotlib', 'numba', 'jinja2') if m in sys.modules))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]", result.stdout + result.stderr
+    assert (tmp_path / "out" / "summary.json").is_file()

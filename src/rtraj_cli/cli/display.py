@@ -245,12 +245,12 @@ def stage_run_plots(directory: Path, display: DisplaySettings, quiet: bool) -> t
     Return the paths written and the seconds taken, or None when plots are off or none
     of display.plot_sequences occurred (said on stderr unless ``quiet``).
     """
+    if not display.plots:
+        return None  # before the imports: matplotlib alone takes 0.4 s to load
     from rtraj_cli.io.results import PLOTS_DIR, read_results
     from rtraj_cli.present import tables
     from rtraj_cli.present.plots import write_plots
 
-    if not display.plots:
-        return None
     started = time.perf_counter()
     unit = tables.parse_angle_unit(display.angle_unit, "display.angle_unit")
     span = tables.parse_sequences(display.plot_sequences, "display.plot_sequences")
