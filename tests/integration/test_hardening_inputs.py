@@ -240,16 +240,24 @@ def test_a_max_step_needing_more_steps_than_a_flight_may_is_refused_up_front():
     assert "solver.max_step_s = 0.0001 s" in line and f"{MAX_SOLVER_STEPS}" in line
 
 
-@pytest.mark.parametrize("solver", ENGINES)
-def test_a_flight_reaching_the_step_limit_is_a_flight_error(solver, monkeypatch):
+def test_a_flight_reaching_the_step_limit_is_a_flight_error(monkeypatch):
     import rtraj_cli.flight.scipy_engine as scipy_engine
     import rtraj_cli.flight.summary as summary
 
-    monkeypatch.setattr(scipy_engine, "MAX_SOLVER_STEPS", 300)  # a flight takes 400 (compiled) to 1800
+    monkeypatch.setattr(scipy_engine, "MAX_SOLVER_STEPS", 300)  # a flight takes 1800
     monkeypatch.setattr(summary, "MAX_SOLVER_STEPS", 300)
     model = build_model(load_config(SPACEPORT))
     with pytest.raises(FlightError, match=r"^sequence \d \(.*\): the flight took more than 300 solver steps by t = "):
-        simulate(model, solver)
+        simulate(model)
+
+
+def test_the_compiled_kernel_stops_at_the_step_limit():
+    """The kernel's own limit (compiled in, so not patched): a max step that lets the powered
+    flight through (21 s / 1.5e-4 s = 140,000 steps) but not the whole flight (3.3 million)."""
+    pytest.importorskip("numba")
+    model = build_model(load_config(SPACEPORT, ["solver.max_step_s=1.5e-4"]))
+    with pytest.raises(FlightError, match=rf"^sequence \d \(.*\): the flight took more than {MAX_SOLVER_STEPS} solver steps by t = "):
+        simulate(model, "compiled")
 
 
 def test_the_step_limit_stops_the_reference_solve_before_it_grows(monkeypatch):

@@ -18,7 +18,7 @@ from rtraj_cli.errors import FlightError, InputError
 from rtraj_cli.flight.characteristics import FlightResults, columns_from_points, event_columns
 from rtraj_cli.flight.plan import Plan, build_plan
 from rtraj_cli.flight.record import FlightRecord, as_columns, new_record
-from rtraj_cli.flight.summary import build_summary, check_outcome, check_steps, flight_warnings
+from rtraj_cli.flight.summary import build_summary, check_outcome, flight_warnings
 from rtraj_cli.physics.forces import PointState
 from rtraj_cli.vehicle.model import FlightModel
 
@@ -133,11 +133,8 @@ def simulate(
 
     _check_launch(plan)
     try:
-        if trajectory:
-            # The kernel keeps every output point of a trajectory, however many: a flight
-            # without them (about a millisecond) first counts the steps, so a flight that
-            # would take more than a flight may is refused before its points are kept.
-            check_steps(plan, kernel.fly_compiled(model, plan, trajectory=False).record)
+        # the kernel stops at MAX_SOLVER_STEPS (status STEP_LIMIT), which bounds the output
+        # points a trajectory keeps
         return kernel.fly_compiled(model, plan, trajectory)
     except ArithmeticError as error:
         # numba raises Python's errors for a float division by zero: the record of where is

@@ -91,24 +91,6 @@ def check_outcome(plan: Plan, record: FlightRecord, solver_message: str = "") ->
     raise FlightError(f"{label}: {message}")
 
 
-def check_steps(plan: Plan, record: FlightRecord) -> None:
-    """Raise FlightError, naming the sequence, if a flown record took more than MAX_SOLVER_STEPS.
-
-    For the compiled engine, which counts its steps but does not stop at the limit: the
-    reference engine stops there itself (status STEP_LIMIT).
-    """
-    total = 0
-    for k, steps in enumerate(record.segments["steps"].tolist()):
-        total += steps
-        if total > MAX_SOLVER_STEPS:
-            end = float(record.segments[k]["end"])
-            raise FlightError(
-                f"{_label(plan, k)}: the flight took more than {MAX_SOLVER_STEPS} solver steps by "
-                f"t = {end:.4f} s; raise solver.max_step_s or loosen solver.relative_tolerance and "
-                "absolute_tolerance"
-            )
-
-
 def _left_model(t: float) -> str:
     return (
         f"the flight left the atmosphere model's range (up to {MAX_ALTITUDE / 1000:g} km above sea "
