@@ -62,11 +62,14 @@ def serial_chunks(campaign: Campaign, indices: list[int]) -> Iterator[list[Sampl
         yield run_chunk(campaign, chunk)
 
 
-def _init_worker(parent_pid: int) -> None:
+def _init_worker(parent_pid: int, forked: bool) -> None:
     # Ctrl-C reaches the whole process group: the parent alone handles it and stops the
     # workers. A worker whose parent was killed stops by itself instead of flying on.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if multiprocessing.get_start_method(allow_none=True) != "spawn":
+    # a forked worker inherits the command's SIGTERM handler (Ctrl-C's path, for the result
+    # set): stopped by the parent, it just ends, as a spawned one does
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if forked:
         # forked while the parent's progress display may have held the console streams'
         # locks: the worker writes (warnings) through streams of its own
         sys.stdout = open(1, "w", closefd=False, buffering=1)
@@ -106,7 +109,7 @@ def pool_chunks(
         max_workers=workers,
         mp_context=multiprocessing.get_context(START_METHOD),
         initializer=_init_worker,
-        initargs=(os.getpid(),),
+        initargs=(os.getpid(), START_METHOD == "fork"),
     )
     finished = broken = False
     try:
