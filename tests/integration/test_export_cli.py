@@ -24,7 +24,7 @@ from typer.testing import CliRunner
 
 from rtraj_cli.cli.app import app
 from rtraj_cli.present.geography import SiteFrame, to_frame, to_geodetic
-from tests.conftest import spaceport_raw, write_config
+from tests.conftest import SPACEPORT, spaceport_raw, write_config
 
 runner = CliRunner()
 KML = "{http://www.opengis.net/kml/2.2}"
@@ -389,3 +389,20 @@ def test_markup_in_names_is_escaped(tmp_path):
     assert result.exit_code == 0, result.output
     html = (out / "report.html").read_text()
     assert "R&amp;D &lt;flight&gt;" in html and "<flight>" not in html
+
+
+def test_a_rerun_leaves_no_map_or_report_of_the_earlier_flight(tmp_path):
+    """The default export files and report.html are of the run's result set: a new flight
+    into the directory replaces them (none stays beside results it does not describe),
+    while a file of the user's stays (issue 10, stale outputs)."""
+    out = _run(tmp_path)
+    for args in (["export", str(out), "--format", "kml"], ["export", str(out), "--format", "geojson"],
+                 ["report", str(out)]):  # fmt: skip
+        assert runner.invoke(app, args).exit_code == 0
+    (out / "notes.txt").write_text("mine\n")
+    assert {"flight.kml", "flight.geojson", "report.html"} <= {p.name for p in out.iterdir()}
+    result = runner.invoke(app, ["run", str(SPACEPORT), "-o", str(out), "-q"])
+    assert result.exit_code == 0, result.output
+    names = {p.name for p in out.iterdir()}
+    assert not names & {"flight.kml", "flight.geojson", "report.html"}
+    assert "notes.txt" in names and "summary.json" in names

@@ -31,6 +31,7 @@ from rtraj_cli.io.results import (
     REPORT_FILE,
     SAMPLES_FILE,
     arrow_table,
+    map_files,
     read_json,
     write_atomic,
 )
@@ -40,7 +41,7 @@ MANIFEST_FILE = "campaign.json"
 TRAJECTORIES_DIR = "trajectories"
 # The campaign's result set; its plots/ (rtraj plot) describe it, and go with it
 CAMPAIGN_SET = SetSpec(
-    files=(SAMPLES_FILE, DISPERSION_FILE, REPORT_FILE),
+    files=(SAMPLES_FILE, DISPERSION_FILE, REPORT_FILE, *map_files("campaign")),
     dirs={
         TRAJECTORIES_DIR: SetSpec(dirs={"sample=*": SetSpec(files=("trajectory.parquet",))}),
         PLOTS_DIR: PLOT_SET,

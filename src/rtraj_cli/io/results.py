@@ -34,6 +34,12 @@ EVENTS_FILE = "events.parquet"
 SUMMARY_FILE = "summary.json"
 CONFIG_FILE = "config.toml"
 REPORT_FILE = "report.html"  # rtraj report's (run --report, montecarlo --report)
+
+
+def map_files(stem: str) -> tuple[str, ...]:
+    """Return the names `rtraj export` writes by default: flight.kml ... or campaign.kml ...
+    (part of the result sets, so that a rerun leaves no map of an earlier flight)."""
+    return tuple(f"{stem}.{suffix}" for suffix in ("kml", "geojson", "csv"))
 # rtraj montecarlo's (rtraj_cli.campaign.store, rtraj_cli.campaign.run)
 SAMPLES_FILE = "samples.parquet"
 DISPERSION_FILE = "dispersion.json"
@@ -50,7 +56,7 @@ COMPARE_SET = SetSpec(files=("comparison.parquet", "compare_*.png"))
 # rtraj run's set; the plots and comparison of an earlier flight are part of it, so that
 # none is left beside the results of another
 RUN_SET = SetSpec(
-    files=(TRAJECTORY_FILE, EVENTS_FILE, SUMMARY_FILE, CONFIG_FILE, REPORT_FILE),
+    files=(TRAJECTORY_FILE, EVENTS_FILE, SUMMARY_FILE, CONFIG_FILE, REPORT_FILE, *map_files("flight")),
     dirs={PLOTS_DIR: PLOT_SET, COMPARE_DIR: COMPARE_SET},
 )
 
