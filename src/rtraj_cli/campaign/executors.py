@@ -32,18 +32,20 @@ MAX_CHUNK = {"reference": 10, "compiled": 500}
 # crash system libraries, Windows has none)
 START_METHOD = "fork" if sys.platform == "linux" else "spawn"
 # For the default worker count: the time of one flight in a campaign on each path, and of
-# starting the worker processes (each imports rtraj and loads the compiled kernel), both
-# measured on a 2-core machine (docs/montecarlo.md, "Performance").
+# starting and stopping the worker processes, measured on a 2-core machine
+# (docs/montecarlo.md, "Performance"): forked, 0.03 s to start and 0.01 s to stop; spawned,
+# about 1.2 s (each imports rtraj and loads the compiled kernel).
 FLIGHT_COST_S = {"reference": 0.1, "compiled": 1.1e-3}
-POOL_START_S = 1.2
+POOL_START_S = {"fork": 0.05, "spawn": 1.2}[START_METHOD]
 
 
 def default_workers(solver: str, samples: int, cores: int | None = None) -> int:
     """Return the worker processes for `samples` flights when --workers is not given.
 
     The machine's cores, unless starting them costs more than they save: the time saved,
-    samples x flight time x (1 - 1/cores), must exceed the pool's start-up. On the compiled
-    path that takes about 2000 flights on two cores; on the reference path, about 25.
+    samples x flight time x (1 - 1/cores), must exceed the pool's start-up. On two cores
+    that takes about 90 compiled flights or 2 reference ones with forked workers (Linux),
+    about 2000 or 25 with spawned ones.
     """
     cores = cores or os.cpu_count() or 1
     saved = samples * FLIGHT_COST_S[solver] * (1.0 - 1.0 / cores)
