@@ -51,6 +51,24 @@ def spaceport_config() -> dict:
     return spaceport_raw()
 
 
+def invoke(*args):
+    """Return the result of the rtraj command line run in-process on the arguments (as text)."""
+    from typer.testing import CliRunner
+
+    from rtraj_cli.cli.app import app
+
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory) -> Path:
+    """The spaceport flight's result directory (`rtraj run -q`), once per test module."""
+    out = tmp_path_factory.mktemp("spaceport")
+    result = invoke("run", SPACEPORT, "-o", out, "-q")
+    assert result.exit_code == 0, result.output
+    return out
+
+
 def vehicle_only(results):
     """Return FlightResults with only the vehicle's (body 0) trajectory rows and events."""
     import dataclasses

@@ -16,32 +16,18 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from typer.testing import CliRunner
 
 from rtraj_cli.cli.app import app
 from rtraj_cli.cli.compare import register
 from rtraj_cli.io.comparison_file import COMPARISON_FILE
-from tests.conftest import SPACEPORT
+from tests.conftest import invoke
 
 register(app)  # until cli.py registers it; register() is idempotent
 register(app)
-runner = CliRunner()
 DATA = Path(__file__).parents[1] / "data" / "references"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FT = 0.3048
 SHIFT = 100.0  # [m]
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("spaceport")
-    result = invoke("run", SPACEPORT, "-o", out, "-q")
-    assert result.exit_code == 0, result.output
-    return out
 
 
 @pytest.fixture(scope="module")

@@ -16,26 +16,11 @@ import json
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from rtraj_cli.cli.app import app
-from tests.conftest import SPACEPORT
+from tests.conftest import invoke
 
-runner = CliRunner()
 DATA = Path(__file__).parents[1] / "data" / "references"
 EXPORTS = sorted(DATA.glob("openrocket_export_*.csv"))
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("spaceport")
-    result = invoke("run", SPACEPORT, "-o", out, "-q")
-    assert result.exit_code == 0, result.output
-    return out
 
 
 def test_there_are_exports():

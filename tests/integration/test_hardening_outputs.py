@@ -22,15 +22,11 @@ import pytest
 from typer.testing import CliRunner
 
 from rtraj_cli.cli.app import app
-from tests.conftest import CONFIGS, one_stage_raw, write_config
+from tests.conftest import CONFIGS, invoke, one_stage_raw, write_config
 
 runner = CliRunner()
 ONE_STAGE = CONFIGS / "one_stage.toml"
 RESULT_FILES = ["config.toml", "events.parquet", "summary.json", "trajectory.parquet"]
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
 
 
 def one_line_error(result, *names: str, code: int = 2) -> str:

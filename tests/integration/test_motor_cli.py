@@ -15,20 +15,14 @@ import sys
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
-from rtraj_cli.cli.app import app
+from tests.conftest import invoke
 
-runner = CliRunner()
 DATA = Path(__file__).parents[1] / "data" / "curves"
 TWO_ENGINES = DATA / "openrocket_test2_test3_engines.rse"
 RASAERO = DATA / "openrocket_rasaero_motors_excerpt.eng"
 K828_RSE = DATA / "thrustcurve_AeroTech_K828FJ.rse"
 K828_CSV = DATA / "thrustcurve_AeroTech_K828FJ.csv"
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
 
 
 def _one_line_error(result) -> str:

@@ -11,25 +11,9 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
-from typer.testing import CliRunner
 
-from rtraj_cli.cli.app import app
 from rtraj_cli.columns import EVENT_UNITS, TRAJECTORY_UNITS
-from tests.conftest import SPACEPORT, spaceport_raw, write_config
-
-runner = CliRunner()
-
-
-def invoke(*args):
-    return runner.invoke(app, [str(a) for a in args])
-
-
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("spaceport")
-    result = invoke("run", SPACEPORT, "-o", out, "-q")
-    assert result.exit_code == 0, result.output
-    return out
+from tests.conftest import SPACEPORT, invoke, spaceport_raw, write_config
 
 
 def test_run_writes_the_four_result_files(run_dir):

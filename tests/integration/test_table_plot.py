@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from rtraj_cli.cli.app import app
 from rtraj_cli.cli.display import register, show_after_run
@@ -26,17 +25,13 @@ from rtraj_cli.present.plot_axes import SEQUENCE_LABEL_GID, boundary_times, sele
 from rtraj_cli.present.plots import FIGURES, figure
 from rtraj_cli.present.tables import SAMPLE_COLUMNS, column_digits, format_value
 from rtraj_cli.vehicle.sections import DisplaySettings
+from tests.conftest import invoke
 
 CONFIG = Path(__file__).resolve().parents[2] / "configs" / "spaceport.toml"
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EVENT_NAMES_SHOWN = {"launch", "rail exit", "stage 1 burnout", "stage 2 ignition"}
 
 register(app)  # until cli.py registers the commands itself; register() is idempotent
-runner = CliRunner()
-
-
-def invoke(*args: str):
-    return runner.invoke(app, [str(a) for a in args])
 
 
 @pytest.fixture(scope="module")
