@@ -6,8 +6,7 @@ segment, the output points, the liftoff search and `fly_segment`, a segment inte
 solve_ivp(RK45, dense_output, events) does it with the pieces of `rtraj_cli.flight.dopri`.
 The force law is `rtraj_cli.physics.forces.accelerations_and_forces`, compiled as it is;
 the names `_point`, `_step_point`, `_derivative` and `_called_derivative` below are bound
-to its compiled forms
-by the kernel.
+to its compiled forms by the kernel.
 """
 
 from __future__ import annotations
@@ -284,7 +283,8 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
             for i in range(6):
                 K[0, i] = f[i]
             # the five stages and the new state's derivative (the FSAL stage), one call site
-            # of the right-hand side: each inlined copy adds about 8 s to the compilation
+            # of the right-hand side: each inlined copy of the force law adds seconds to the
+            # first compilation (this one 8 s)
             for s in range(1, 7):
                 if s < 6:
                     for i in range(6):

@@ -172,7 +172,7 @@ def _physics() -> dict:
         _exp_quartic=_compile(atmosphere._exp_quartic),
     )
     # inlined, down to the force law: the right-hand side needs no viscosity (only the
-    # output points' Reynolds number does), and inlined, the compiler drops its power
+    # output points' Reynolds number does), and inlined, the compiler drops its arithmetic
     viscosity = _compile(atmosphere.dynamic_viscosity, inline=True)
     sound = _compile(atmosphere.speed_of_sound, inline=True)
     _offset_air = _compile(atmosphere._offset_air, inline=True, dynamic_viscosity=viscosity, speed_of_sound=sound)
