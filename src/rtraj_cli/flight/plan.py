@@ -32,6 +32,7 @@ attached) at 2k + 1 for k < n, then coast to apogee 2n + 1, drogue 2n + 2, main 
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -81,6 +82,17 @@ MOTOR = np.dtype(
 CANOPY = np.dtype(
     [("area", np.float64), ("cd", np.float64), ("inflation_time", np.float64), ("lag", np.float64)]
 )
+
+
+class Number(NamedTuple):
+    """Where a number of the plan comes from: entry `index` of `plan_numbers`'s list `name`."""
+
+    name: str
+    index: int
+
+
+# The segment fields (and the motors', ignition_time and burn_time) that plan_numbers gives.
+NUMBER_FIELDS = ("mass", "mass_rate", "mass_time", "end_time", "end_level", "ignition_time", "burn_time")
 
 
 LIFTOFF_NUDGE = 1e-9
@@ -164,6 +176,9 @@ class Plan:
     wind_top: float | None = None  # [m] above the site where the wind profile ends (held above)
     air_top: float | None = None  # [m] above the site where the measured atmosphere ends
     weather_source: str = ""  # the wind's file or model, for messages
+    # per NUMBER_FIELDS name, each segment's (or motor's) Number, None for a constant: where
+    # a campaign's batch path sets each sample's numbers (rtraj_cli.campaign.batch)
+    number_sources: dict = dataclasses.field(default_factory=dict)
 
     @property
     def segments(self) -> np.ndarray:
@@ -220,6 +235,37 @@ def stochastic_factors(model: FlightModel) -> StochasticFactors | None:
     )
 
 
+def plan_numbers(initial_mass, propellant_mass, burn_time, ignition_delay, main_deploy_altitude) -> dict:
+    """Return the numbers of a plan's segments and motors, by name, each a list per stage.
+
+    The stages' initial and propellant masses [kg], burn times and ignition delays [s] (0
+    for the first), and the vehicle's main deployment altitude [m] (None: none). The same
+    arithmetic serves one flight (floats) and a campaign's chunk of samples (numpy arrays,
+    element by element: the same operations, so the same numbers bit for bit).
+    """
+    count = len(initial_mass)
+    ignition_times, ignition = [], 0.0
+    for k in range(count):
+        ignition = ignition + ignition_delay[k]
+        ignition_times.append(ignition)
+        ignition = ignition + burn_time[k]  # now the burnout
+    burnout = [ignition_times[k] + burn_time[k] for k in range(count)]
+    dry = [initial_mass[k] - propellant_mass[k] for k in range(count)]
+    return {
+        "initial_mass": list(initial_mass),
+        "mass_rate": [-propellant_mass[k] / burn_time[k] for k in range(count)],  # seed eq. 2.3.1
+        "dry_mass": dry,
+        # a spent stage flies alone with its dry mass less the stack above it
+        "spent_mass": [dry[k] - initial_mass[k + 1] for k in range(count - 1)],
+        "ignition_time": ignition_times,
+        "burn_time": list(burn_time),
+        "burnout_time": burnout,
+        # the coast after stage k ends at the next stage's ignition
+        "coast_end_time": [burnout[k] + ignition_delay[k + 1] for k in range(count - 1)],
+        "main_deploy_altitude": [main_deploy_altitude],
+    }
+
+
 def build_plan(model: FlightModel) -> Plan:
     """Return the plan of a model's flight: the main line numbered as above, then each spent
     stage's line (its sequences numbered on from the main line's)."""
@@ -231,12 +277,22 @@ def build_plan(model: FlightModel) -> Plan:
         configurations.append((stage.reference_area, stage.length, len(curves)))
         curves.append(stage.drag.pchip)
         drag_curves.append(stage.drag)
-    ignition = 0.0
-    for stage in stages:
-        ignition += stage.ignition_delay
-        motors.append((len(curves), ignition, stage.burn_time))
-        curves.append(stage.thrust.pchip)
-        ignition += stage.burn_time  # now the burnout
+    numbers = plan_numbers(
+        [stage.initial_mass for stage in stages], [stage.propellant_mass for stage in stages],
+        [stage.burn_time for stage in stages], [stage.ignition_delay for stage in stages],
+        model.recovery.main_deploy_altitude,
+    )  # fmt: skip
+    sources = {name: [] for name in NUMBER_FIELDS}
+
+    def number(source, field: str):
+        """Return a number of the plan: a Number of `numbers`, or a constant; record which."""
+        sources[field].append(source if isinstance(source, Number) else None)
+        return numbers[source.name][source.index] if isinstance(source, Number) else source
+
+    for k in range(count):
+        motors.append((len(curves), number(Number("ignition_time", k), "ignition_time"),
+                       number(Number("burn_time", k), "burn_time")))  # fmt: skip
+        curves.append(stages[k].thrust.pchip)
 
     def add_canopy(canopy) -> int:
         """Add a body's canopy (None: none); return its bit (0 for none)."""
@@ -251,15 +307,18 @@ def build_plan(model: FlightModel) -> Plan:
     def segment(name, event, configuration, motor, mass, rate, mass_time, end, end_time=math.inf,
                 level=0.0, on_rail=False, watch=False, open_=0, deploys=0, body=0):  # fmt: skip
         rows.append(
-            (len(rows) + 1, body, configuration, motor, mass, rate, mass_time, on_rail, end, end_time,
-             level, not on_rail, watch, open_, deploys)
+            (len(rows) + 1, body, configuration, motor, number(mass, "mass"), number(rate, "mass_rate"),
+             number(mass_time, "mass_time"), on_rail, end, number(end_time, "end_time"),
+             number(level, "end_level"), not on_rail, watch, open_, deploys)
         )  # fmt: skip
         names.append(name)
         event_names.append(event)
         return len(rows) - 1
 
-    def descent(body, suffix, configuration, mass, mass_time, recovery) -> tuple[int, int]:
-        """Add a body's coast to apogee and its descent; return its drogue and main segments."""
+    def descent(body, suffix, configuration, mass, mass_time, recovery, level) -> tuple[int, int]:
+        """Add a body's coast to apogee and its descent; return its drogue and main segments.
+
+        level : its main deployment altitude, a Number or a constant."""
         segment(f"coast to apogee{suffix}", "apogee", configuration, -1, mass, 0.0, mass_time, APOGEE,
                 body=body)  # fmt: skip
         drogue = main = 0
@@ -276,50 +335,50 @@ def build_plan(model: FlightModel) -> Plan:
             return under_drogue, -1
         if drogue:
             under_drogue = segment(f"drogue descent{suffix}", "main deployment", configuration, -1, mass,
-                                   0.0, mass_time, ALTITUDE, level=recovery.main_deploy_altitude,
+                                   0.0, mass_time, ALTITUDE, level=level,
                                    open_=drogue, deploys=drogue, body=body)  # fmt: skip
         elif recovery.main_deploy_altitude is not None:  # a main alone, after a ballistic fall
             segment(f"ballistic descent{suffix}", "main deployment", configuration, -1, mass, 0.0,
-                    mass_time, ALTITUDE, level=recovery.main_deploy_altitude, body=body)  # fmt: skip
+                    mass_time, ALTITUDE, level=level, body=body)  # fmt: skip
         under_main = segment(f"main descent{suffix}", "touchdown", configuration, -1, mass, 0.0,
                              mass_time, TOUCHDOWN, open_=drogue | main, deploys=main, body=body)  # fmt: skip
         return under_drogue, under_main
 
     powered_names, powered_events = _sequence_names(count)
-    first = stages[0]
-    rail = segment("rail", "rail exit", 0, 0, first.initial_mass, first.mass_rate, 0.0, RAIL_EXIT,
-                   end_time=motors[0][1] + first.burn_time, on_rail=True)  # fmt: skip
+    rail = segment("rail", "rail exit", 0, 0, Number("initial_mass", 0), Number("mass_rate", 0), 0.0,
+                   RAIL_EXIT, end_time=Number("burnout_time", 0), on_rail=True)  # fmt: skip
     burnouts, delta_v, ideal = [], [], []
-    for k, stage in enumerate(stages):
-        ignition_time = motors[k][1]
-        burnout = ignition_time + stage.burn_time
-        boost = segment(powered_names.pop(0), powered_events.pop(0), k, k, stage.initial_mass,
-                        stage.mass_rate, ignition_time, TIME, end_time=burnout, watch=True)  # fmt: skip
+    for k in range(count):
+        boost = segment(powered_names.pop(0), powered_events.pop(0), k, k, Number("initial_mass", k),
+                        Number("mass_rate", k), Number("ignition_time", k), TIME,
+                        end_time=Number("burnout_time", k), watch=True)  # fmt: skip
         burnouts.append(boost)
         powered = (rail, boost) if k == 0 else (boost,)
-        delta_v.append((stage.name, powered))
-        ideal.append((stage.name, powered))
+        delta_v.append((stages[k].name, powered))
+        ideal.append((stages[k].name, powered))
         if k + 1 < count:
-            coast = segment(powered_names.pop(0), powered_events.pop(0), k, -1,
-                            stage.initial_mass - stage.propellant_mass, 0.0, burnout, TIME,
-                            end_time=burnout + stages[k + 1].ignition_delay, watch=True)  # fmt: skip
+            coast = segment(powered_names.pop(0), powered_events.pop(0), k, -1, Number("dry_mass", k), 0.0,
+                            Number("burnout_time", k), TIME, end_time=Number("coast_end_time", k),
+                            watch=True)  # fmt: skip
             delta_v.append(("staging_delay" if count == 2 else f"coast{k + 1}", (coast,)))
-    last = stages[-1]
-    dry, burnout = last.initial_mass - last.propellant_mass, motors[-1][1] + last.burn_time
-    drogue_descent, main_descent = descent(0, "", count - 1, dry, burnout, model.recovery)
+    drogue_descent, main_descent = descent(0, "", count - 1, Number("dry_mass", count - 1),
+                                           Number("burnout_time", count - 1), model.recovery,
+                                           Number("main_deploy_altitude", 0))  # fmt: skip
     lines = [(0, 0, len(rows), -1)]
 
     # each spent stage leaves at the next stage's ignition with its dry mass, and flies alone
     bodies = []
     for k, stage in enumerate(stages[:-1]):
         separation = burnouts[k + 1]  # the next stage's boost: the body leaves at its start
-        spent_mass = stage.initial_mass - stage.propellant_mass - stages[k + 1].initial_mass
+        spent_mass = numbers["spent_mass"][k]
         configurations.append((stage.reference_area, stage.spent_length, len(curves)))
         curves.append(stage.spent_drag.pchip)
         drag_curves.append(stage.spent_drag)
         first_segment = len(rows)
-        descent(k + 1, f" (stage {k + 1})", len(configurations) - 1, spent_mass,
-                motors[k + 1][1], stage.spent_recovery)  # fmt: skip
+        recovery = stage.spent_recovery
+        descent(k + 1, f" (stage {k + 1})", len(configurations) - 1, Number("spent_mass", k),
+                Number("ignition_time", k + 1), recovery,
+                recovery.main_deploy_altitude if recovery is not None else None)  # fmt: skip
         lines.append((k + 1, first_segment, len(rows) - first_segment, separation))
         bodies.append(Body(stage.name, k + 1, spent_mass, stage.spent_drag.source, stage.spent_drag_given))
 
@@ -363,4 +422,5 @@ def build_plan(model: FlightModel) -> Plan:
         wind_top=model.weather.top,
         air_top=float(levels[-1]) - site.elevation if len(levels) else None,
         weather_source=model.weather.source,
+        number_sources={name: tuple(values) for name, values in sources.items()},
     )
