@@ -13,6 +13,7 @@ from rtraj_cli.vehicle.dispersion import (
     apply_sample,
     dispersible_keys,
     draw_sample,
+    draw_samples,
     nominal_values,
     parse_dispersion,
 )
@@ -156,6 +157,29 @@ def test_a_sample_depends_only_on_the_seed_and_its_index():
     assert first[0] == int(rng.integers(2**63 - 1))
     assert first[1]["stage1.thrust_scale"] == 1.0 + 0.02 * rng.standard_normal()  # sorted keys
     assert first[1]["staging.delay_s"] == rng.uniform(6, 8)
+
+
+def test_draws_of_a_chunk_are_the_draws_of_its_samples_one_by_one():
+    """draw_samples (the batch path's) draws runs of keys at once: the same numbers, bit for
+    bit, as draw_sample's one call per key, whatever the mix of normals and uniforms."""
+    dispersion = parse(
+        {
+            "initial_conditions.rail_azimuth_deg": {"normal": 2.0},
+            "initial_conditions.rail_inclination_deg": {"normal": 0.5, "mean": 3.0},
+            "launch_site.ground_temperature_K": {"uniform": [290, 305]},
+            "launch_site.rail_length_m": {"uniform": [5, 6]},
+            "recovery.main_deploy_altitude_m": {"normal": 20.0},
+            "stage1.thrust_scale": {"uniform": [0.9, 1.1]},
+            "stage2.drag_scale": {"normal": 0.05},
+        }
+    )
+    nominal = dict.fromkeys(dispersion.paths, 1.7)
+    indices = [0, 1, 2, 17, 999, 2**40]
+    seeds, values = draw_samples(dispersion, nominal, 9, indices)
+    for row, index in enumerate(indices):
+        seed, one = draw_sample(dispersion, nominal, 9, index)
+        assert seeds[row] == seed
+        assert values[row].tolist() == list(one.values())
 
 
 def test_zero_spread_draws_the_nominal_exactly():

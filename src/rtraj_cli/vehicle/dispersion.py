@@ -227,6 +227,40 @@ def draw_sample(
     return stochastic_seed, values
 
 
+def draw_samples(
+    dispersion: Dispersion, nominal: dict[str, float], seed: int, indices
+) -> tuple[list[int], np.ndarray]:
+    """Return the stochastic-force seeds and the dispersed inputs (one row per sample, the
+    keys in `dispersion.paths` order) of samples `indices`: what `draw_sample` draws.
+
+    The same numbers from the same streams, drawn a run of keys at a time: a run of normals
+    is one standard_normal call (the same ziggurat draws, in order), a run of uniforms one
+    random call (uniform(low, high) is low + (high - low) times the same double).
+    """
+    runs = []  # (first key, end, normal?)
+    for j, (_, distribution) in enumerate(dispersion.entries):
+        normal = distribution.normal is not None
+        if runs and runs[-1][2] == normal:
+            runs[-1][1] = j + 1
+        else:
+            runs.append([j, j + 1, normal])
+    entries = [distribution for _, distribution in dispersion.entries]
+    centre = np.array([
+        (nominal[path] if d.mean is None else d.mean) if d.normal is not None else d.uniform[0]
+        for path, d in dispersion.entries
+    ])  # fmt: skip
+    spread = np.array([d.normal if d.normal is not None else d.uniform[1] - d.uniform[0] for d in entries])
+    seeds = []
+    values = np.empty((len(indices), len(entries)))
+    for row, index in enumerate(indices):
+        rng = np.random.default_rng([seed, index])
+        seeds.append(int(rng.integers(STOCHASTIC_SEED_BOUND)))
+        for first, end, normal in runs:
+            draws = rng.standard_normal(end - first) if normal else rng.random(end - first)
+            values[row, first:end] = centre[first:end] + spread[first:end] * draws
+    return seeds, values
+
+
 def apply_sample(raw: dict, values: dict[str, float], stochastic_seed: int) -> dict:
     """Return a copy of a resolved configuration dict with the sample's inputs set.
 
