@@ -26,15 +26,17 @@ from rtraj_cli.vehicle.pchip import Pchip
 numba = pytest.importorskip("numba", reason=kernel.NUMBA_MISSING)
 
 OMEGA = 2.0  # [rad/s] of the oscillators
-RATES = (0.5, 1.0)  # [1/s] of the two decays
+RATES = (0.5, 1.0)  # [1/s]; the second is the decay's
 
 
 def _rhs(t, y, params, f):
-    # y0 = cos wt, y2 = sin wt (oscillators, their rates y3, y5); y1, y4 decay
+    # y0 = cos wt, y2 = sin wt (oscillators, their rates y3, y5); y4 decays, y1 is its
+    # integral. Positions then velocities, as the force law's state: the engine takes the
+    # derivative at a step's end from the output point's accelerations (integrator's contract)
     w = params[0]
     f[0], f[3] = y[3], -w * w * y[0]
     f[2], f[5] = y[5], -w * w * y[2]
-    f[1], f[4] = -params[1] * y[1], -params[2] * y[4]
+    f[1], f[4] = y[4], -params[2] * y[4]
 
 
 def _exact(t):
@@ -42,7 +44,7 @@ def _exact(t):
     return np.array(
         [
             math.cos(w * t),
-            math.exp(-RATES[0] * t),
+            1.0 + 2.0 / RATES[1] * (1.0 - math.exp(-RATES[1] * t)),
             math.sin(w * t),
             -w * math.sin(w * t),
             2.0 * math.exp(-RATES[1] * t),
@@ -51,7 +53,7 @@ def _exact(t):
     )
 
 
-AMPLITUDE = np.array([1.0, 1.0, 1.0, OMEGA, 2.0, OMEGA])
+AMPLITUDE = np.array([1.0, 1.0 + 2.0 / RATES[1], 1.0, OMEGA, 2.0, OMEGA])
 
 
 class _Parameters(NamedTuple):

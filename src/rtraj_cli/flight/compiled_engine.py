@@ -58,12 +58,13 @@ class CurveSet(NamedTuple):
     Curve i is rows index[i, 0] to index[i, 0] + index[i, 1] of data. Each row is a break
     and the cubic of the interval that starts there, highest power first (as
     `Pchip.coefficients`): (x, c3, c2, c1, c0); the last row of a curve holds its last
-    break and, as c0, its last value. Two arrays rather than one per part: every array a
-    compiled call passes costs a reference count each way.
+    break and, as c0, its last value. Few arrays rather than one per part: every array a
+    compiled call passes costs a reference count each way. hint is written by the lookups.
     """
 
     data: np.ndarray  # (rows, 5) float
     index: np.ndarray  # (curves, 2) int: first row, rows
+    hint: np.ndarray  # (curves,) int: the row of each curve's last lookup (see pchip_value)
 
 
 class KernelOutput(NamedTuple):
@@ -259,6 +260,8 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
     for e in range(n_events):
         g[e] = event_value(kinds[e], y, constants)
     point = record_point(k, t, y, params, record, out)
+    fsal_point = point  # the force law at the new state (the FSAL stage), once a step
+    t_fsal = t
     fired = -1
     watched = math.nan
     status = OK
@@ -282,9 +285,11 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
             h_abs = abs(h)
             for i in range(6):
                 K[0, i] = f[i]
-            # the five stages and the new state's derivative (the FSAL stage), one call site
-            # of the right-hand side: each inlined copy of the force law adds seconds to the
-            # first compilation (this one 8 s)
+            # the five stages and the new state's derivative (the FSAL stage). The stages
+            # call the right-hand side at one call site: each inlined copy of the force law
+            # adds seconds to the first compilation (this one 8 s). The FSAL stage keeps the
+            # whole PointState: it is the output point at the step's end, when no event cuts
+            # the step (a sixth of a flight's evaluations of the force law, saved)
             for s in range(1, 7):
                 if s < 6:
                     for i in range(6):
@@ -301,9 +306,15 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
                         y_new[i] = y[i] + h * total
                         stage[i] = y_new[i]
                     t_stage = t + h
-                _derivative(t_stage, stage, params, work)
-                for i in range(6):
-                    K[s, i] = work[i]
+                if s < 6:
+                    _derivative(t_stage, stage, params, work)
+                    for i in range(6):
+                        K[s, i] = work[i]
+                else:
+                    fsal_point = _step_point(t_stage, stage, params)
+                    t_fsal = t_stage
+                    K[6, 0], K[6, 1], K[6, 2] = stage[3], stage[4], stage[5]
+                    K[6, 3], K[6, 4], K[6, 5] = fsal_point.ax, fsal_point.ay, fsal_point.az
             nfev += 6
             error = 0.0
             for i in range(6):
@@ -364,8 +375,9 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
         if root_kind >= 0:
             dense_value(t_stop, t_old, h, y, Q, y_new)
             fired = root_kind
-        # output points: refine - 1 inside the step from the dense output, then its end; one
-        # call site of the force law, which the kernel inlines (see kernel._physics)
+        # output points: refine - 1 inside the step from the dense output, then its end (the
+        # FSAL stage's point, where that stage was at the same time and state); one call site
+        # of the force law, which the kernel inlines (see kernel._physics)
         for i in range(1, refine + 1):
             if i < refine:
                 t_out = t_old + (t_stop - t_old) * (i / refine)
@@ -374,7 +386,10 @@ def integrate(k, t0, y, h_abs, t_end, params, kinds, terminal, constants, record
                 t_out = t_stop
                 for j in range(6):
                     work[j] = y_new[j]
-            point = _step_point(t_out, work, params)
+            if i == refine and root_kind < 0 and t_out == t_fsal:
+                point = fsal_point
+            else:
+                point = _step_point(t_out, work, params)
             if i == refine and fired >= 0:
                 settle(fired, work, constants)  # after its point, as the reference engine
                 for j in range(6):

@@ -53,14 +53,20 @@ def pchip_value(curves, index, x):
     if x <= data[start, 0]:
         return data[start, 4]
     if x < data[end - 1, 0]:
-        lo, hi = start, end  # bisect_right on the breaks
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if x < data[mid, 0]:
-                hi = mid
-            else:
-                lo = mid + 1
-        i = lo - 1
+        # the interval of the curve's last lookup first: a flight's steps move along the
+        # curve, and a search's branches are unpredictable; the interval holding x is unique,
+        # so the value is the search's whichever interval the hint held
+        i = curves.hint[index]
+        if not (data[i, 0] <= x < data[i + 1, 0]):
+            lo, hi = start, end  # bisect_right on the breaks
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if x < data[mid, 0]:
+                    hi = mid
+                else:
+                    lo = mid + 1
+            i = lo - 1
+            curves.hint[index] = i
         s = x - data[i, 0]
         return ((data[i, 1] * s + data[i, 2]) * s + data[i, 3]) * s + data[i, 4]
     if x >= data[end - 1, 0]:

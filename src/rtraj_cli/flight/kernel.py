@@ -112,15 +112,14 @@ def _compile_all(modules, names: Iterable[str], cache=True, inline=(), uncounted
 # compiles them, so that importing this module never needs numba.
 
 
-def _bisect_right(values, x):
-    lo, hi = 0, len(values)
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if x < values[mid]:
-            hi = mid
-        else:
-            lo = mid + 1
-    return lo
+def _scan_right(values, x):
+    # bisect_right on a short sorted table, x not NaN (the atmosphere's layers: _air checks
+    # the altitude first): the same index, the first whose value exceeds x, found from the
+    # bottom, where a flight spends its time, with predictable branches
+    i = 0
+    while i < len(values) and values[i] <= x:
+        i += 1
+    return i
 
 
 def _air(altitude_msl, radius, temperature_offset):
@@ -162,10 +161,9 @@ def _cache_present() -> bool:
 def _physics() -> dict:
     """Compile the force law and what it calls; return the bindings the engine needs."""
     global _model_state, _offset_air
-    bisect = _compile(_bisect_right)
     _model_state = _compile(
         atmosphere._model_state,
-        bisect_right=bisect,
+        bisect_right=_compile(_scan_right),
         geopotential_altitude=_compile(gravity.geopotential_altitude),
         _layer_state=_compile(atmosphere._layer_state),
         _high_altitude_temperature=_compile(atmosphere._high_altitude_temperature),
@@ -258,10 +256,12 @@ def integrator(derivative, point):
 
     For testing the solver on closed-form problems: derivative(t, y, params, f) writes
     dy/dt into f; point(t, y, params) returns a PointState of the output point (its ax, ay,
-    az and m enter the segment's figures). Both must be numba-compiled and allocate
-    nothing (the step loop that calls them counts no references, see UNCOUNTED), and params must
-    carry `curves` (a CurveSet: the event roots' search reads it). The returned function
-    has `fly_segment`'s signature (rtraj_cli.flight.driver).
+    az and m enter the segment's figures). The state is positions then velocities, as the
+    force law's: at a step's end (the FSAL stage) the engine takes dy/dt as (y[3:6],
+    point.ax, point.ay, point.az), and the point as the output point. Both must be
+    numba-compiled and allocate nothing (the step loop that calls them counts no references,
+    see UNCOUNTED), and params must carry `curves` (a CurveSet: the event roots' search reads
+    it). The returned function has `fly_segment`'s signature (rtraj_cli.flight.driver).
     """
     _build()
     names = ("initial_step", "_point_row", "record_point", "dense_value", "root_value", "brent", "integrate",
@@ -291,7 +291,7 @@ def curve_set(curves) -> CurveSet:
         data[end - 1, 4] = curve.y[-1]
         index[i] = row, count
         row = end
-    return CurveSet(data, index)
+    return CurveSet(data, index, index[:, 0].copy())
 
 
 _NO_FACTORS = np.zeros((0, 3))  # shared: the kernel never writes it
