@@ -141,6 +141,28 @@ def mach_range_warning(drag, low: float, high: float) -> str | None:
     return None
 
 
+def wind_top_warning(plan: Plan, highest: float) -> str | None:
+    """Return the warning for a flight that rose to `highest` [m] above the site, if that is
+    above the wind profile's top."""
+    if plan.wind_top is not None and highest > plan.wind_top:
+        return (
+            f"{plan.weather_source}: the flight rose to {highest:.0f} m above the site, above the wind "
+            f"profile's top ({plan.wind_top:.0f} m); the wind there was held at its last value"
+        )
+    return None
+
+
+def air_top_warning(plan: Plan, highest: float) -> str | None:
+    """Return the warning for a flight that rose to `highest` [m] above the site, if that is
+    above the measured atmosphere's top."""
+    if plan.air_top is not None and highest > plan.air_top:
+        return (
+            f"{plan.weather_source}: above the measured atmosphere's top ({plan.air_top:.0f} m above the "
+            "site) the air was the US 1976 model, matched to the measured air at the top"
+        )
+    return None
+
+
 def flight_warnings(plan: Plan, record: FlightRecord, results: dict[str, list] | None = None) -> list[str]:
     """Return the warnings of a flown flight, in the order of its segments, then the drag tables'.
 
@@ -199,16 +221,9 @@ def flight_warnings(plan: Plan, record: FlightRecord, results: dict[str, list] |
                     f"sequences {', '.join(skipped)} did not occur"
                 )
     highest = max((results["apogee"][k] for k in range(len(occurred)) if occurred[k]), default=0.0)
-    if plan.wind_top is not None and highest > plan.wind_top:
-        warnings.append(
-            f"{plan.weather_source}: the flight rose to {highest:.0f} m above the site, above the wind "
-            f"profile's top ({plan.wind_top:.0f} m); the wind there was held at its last value"
-        )
-    if plan.air_top is not None and highest > plan.air_top:
-        warnings.append(
-            f"{plan.weather_source}: above the measured atmosphere's top ({plan.air_top:.0f} m above the "
-            "site) the air was the US 1976 model, matched to the measured air at the top"
-        )
+    for warning in (wind_top_warning(plan, highest), air_top_warning(plan, highest)):
+        if warning:
+            warnings.append(warning)
     for configuration, drag in enumerate(plan.drag_curves):
         flown = [
             k for k in range(len(occurred)) if occurred[k] and segments["configuration"][k] == configuration
