@@ -182,20 +182,21 @@ def _warnings(plan: Plan, segments: np.ndarray, rows: np.ndarray) -> list[list[s
     """Return each sample's warnings (the segments' own: none; the weather's; the drag tables')."""
     warnings: list[list[str]] = [[] for _ in rows]
 
-    def add(mask: np.ndarray, word) -> None:
-        # the mask only preselects the samples: `word` (flight.summary's) decides and words
-        for i in np.flatnonzero(mask).tolist():
-            warning = word(i)
+    def add(mask: np.ndarray, word, *figures: np.ndarray) -> None:
+        # the mask only preselects the samples: `word` (flight.summary's) decides and words,
+        # from the samples' figures as Python floats, as the per-sample path gives them
+        chosen = np.flatnonzero(mask)
+        for i, *values in zip(chosen.tolist(), *(figure[chosen].tolist() for figure in figures)):
+            warning = word(*values)
             if warning:
                 warnings[i].append(warning)
 
     apogee = segments["apogee"]
     highest = apogee[rows, np.argmax(apogee, axis=1)]  # over every segment, all occurred
-    tops = highest.tolist()
     if plan.wind_top is not None:
-        add(highest > plan.wind_top, lambda i: wind_top_warning(plan, tops[i]))
+        add(highest > plan.wind_top, lambda top: wind_top_warning(plan, top), highest)
     if plan.air_top is not None:
-        add(highest > plan.air_top, lambda i: air_top_warning(plan, tops[i]))
+        add(highest > plan.air_top, lambda top: air_top_warning(plan, top), highest)
     configuration = np.asarray(plan.columns["configuration"])
     for c, drag in enumerate(plan.drag_curves):
         flown = np.flatnonzero(configuration == c)
@@ -204,7 +205,6 @@ def _warnings(plan: Plan, segments: np.ndarray, rows: np.ndarray) -> list[list[s
         min_mach, max_mach = segments["min_mach"][:, flown], segments["max_mach"][:, flown]
         low = min_mach[rows, np.argmin(min_mach, axis=1)]
         high = max_mach[rows, np.argmax(max_mach, axis=1)]
-        lows, highs = low.tolist(), high.tolist()
         outside = (high > float(drag.mach[-1])) | (low < float(drag.mach[0]))
-        add(outside, lambda i, drag=drag, lows=lows, highs=highs: mach_range_warning(drag, lows[i], highs[i]))
+        add(outside, lambda low, high, drag=drag: mach_range_warning(drag, low, high), low, high)
     return warnings
