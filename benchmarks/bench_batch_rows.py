@@ -63,11 +63,13 @@ def main() -> None:
             flatten_summary(build_summary(plan, r, solver, flight_warnings(plan, r)), columns) for r in records
         ]
 
+    # each path's rounds apart: the other's results alive would only add to the collector's work
     batch_times, sample_times = [], []
     for _ in range(args.rounds):
         start = time.perf_counter()
         values, fallback = summary_columns(plan, events, segments, outcome, columns, end_time, end_level)
         batch_times.append(time.perf_counter() - start)
+    for _ in range(args.rounds):
         start = time.perf_counter()
         rows = per_sample()
         sample_times.append(time.perf_counter() - start)
