@@ -137,7 +137,7 @@ def prepare_campaign(
     raw.pop("dispersion", None)
     nominal = nominal_values(config, dispersion)
     check_samples_valid(raw, dispersion, nominal, str(config_path))
-    return Campaign(
+    campaign = Campaign(
         raw=raw,
         dispersion=dispersion,
         nominal=nominal,
@@ -149,6 +149,11 @@ def prepare_campaign(
         result_columns=result_columns(plan),
         bodies=tuple(body.name for body in plan.bodies),
     )
+    if solver == "compiled":
+        from rtraj_cli.campaign import batch
+
+        batch.warm_up(campaign)
+    return campaign
 
 
 def _compile_kernel(config) -> None:
@@ -276,5 +281,19 @@ def _fly(model, campaign: Campaign):
 
 
 def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
-    """Return the samples of one chunk flown in order (the unit of work of every executor)."""
+    """Return the samples of one chunk flown in order (the unit of work of every executor).
+
+    On the batch path (`rtraj_cli.campaign.batch`) where it covers the campaign, else
+    sample by sample: the same rows either way.
+    """
+    if campaign.solver == "compiled":
+        from rtraj_cli.campaign import batch
+
+        if batch.batch_unsupported(campaign) is None:
+            return batch.run_chunk(campaign, indices)
+    return per_sample_chunk(campaign, indices)
+
+
+def per_sample_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
+    """Return the samples of one chunk flown one by one, in order (the per-sample path)."""
     return [run_sample(campaign, index) for index in indices]

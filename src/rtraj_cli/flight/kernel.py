@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from rtraj_cli.errors import FlightError, InputError
-from rtraj_cli.flight import compile_cache, compiled_engine, dopri, driver, events, record
+from rtraj_cli.flight import chunk, compile_cache, compiled_engine, dopri, driver, events, record
 from rtraj_cli.flight.characteristics import FlightResults, columns_from_points
 from rtraj_cli.flight.compiled_engine import (
     RECORD_COLUMNS,
@@ -55,11 +55,12 @@ STEP_FAILED_MESSAGE = "required step size is less than spacing between numbers"
 
 # Every module the kernel compiles code from (see rtraj_cli.flight.compile_cache).
 _COMPILED_MODULES = (atmosphere, forces, gravity, parachutes, weather, events, record, driver, dopri,
-                     compiled_engine, sys.modules[__name__])  # fmt: skip
+                     compiled_engine, chunk, sys.modules[__name__])  # fmt: skip
 ENGINE_MODULES = (dopri, compiled_engine)  # the compiled engine's plain-Python sources
 _KERNEL_INDEX = "driver.fly_plan-*.nbi"
 
 _FLY = None  # the compiled chain driver, once built
+_FLY_CHUNK = None  # the compiled loop of a campaign's chunk, once built
 _ENGINE: dict = {}  # the compiled engine's functions by name, once built
 _PHYSICS: dict = {}  # the compiled physics they call
 
@@ -249,6 +250,23 @@ def _build() -> None:
         liftoff_time=engine["liftoff_time"],
         gravity=physics["gravity"],
     )
+
+
+def ensure_chunk_compiled() -> None:
+    """Compile the loop of a campaign's chunk (`rtraj_cli.flight.chunk`), or load it from the cache."""
+    global _FLY_CHUNK
+    if _FLY_CHUNK is None:
+        _build()
+        _FLY_CHUNK = _compile_all(
+            (chunk,), ("_constants", "_scaled_curves", "fly_chunk"), fly_plan=_FLY,
+            new_output=numba.njit(cache=True, nogil=True)(compiled_engine.new_output),
+        )["fly_chunk"]  # fmt: skip
+
+
+def fly_chunk(*arguments) -> None:
+    """Run `rtraj_cli.flight.chunk.fly_chunk` compiled (see there for the arguments)."""
+    ensure_chunk_compiled()
+    _FLY_CHUNK(*arguments)
 
 
 def integrator(derivative, point):

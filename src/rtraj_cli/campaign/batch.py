@@ -1,0 +1,352 @@
+"""The batch path of a campaign: a chunk of samples drawn, screened and flown in one compiled loop.
+
+The per-sample path (`rtraj_cli.campaign.samples.run_sample`) builds every sample as a whole
+configuration: it validates it, builds its model and plan, flies it, and words its summary,
+some 0.5 ms of Python beside each flight. A chunk on the batch path shares the nominal
+flight's plan and sets only the numbers the dispersed keys change:
+
+1. the samples are drawn as `run_sample` draws them (`draw_samples`: the same streams);
+2. each dispersed value is checked against its key's bounds in the schema (the pydantic
+   field constraints, read from the models: one source of truth), and the rules between keys
+   and of the flight model that these keys enter (masses of a stage and of the stack, the
+   start above the ground) are checked for the whole chunk at once. A sample that might be
+   invalid goes through the per-sample path, which words the validation message;
+3. the plan's numbers of every sample come from `plan_numbers` (the arithmetic `build_plan`
+   does, on arrays), its constants from the model's own functions, its curves' scale
+   factors from `Pchip.scaled`'s; the compiled loop (`rtraj_cli.flight.chunk`) flies them;
+4. the summary rows come from the records, for the whole chunk at once
+   (`rtraj_cli.campaign.batch_rows`). A flight that failed, or whose summary is unusual
+   (a zero-length sequence, an early landing), goes through the per-sample path again,
+   which words it.
+
+Every row is the one the per-sample path gives, bit for bit (tested). Campaigns the batch
+path does not cover fly on the per-sample path: the reference solver, --trajectories, the
+stochastic force, a dispersed key outside BATCH_KEYS, a --flight-timeout under
+MIN_BATCH_TIMEOUT_S.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from annotated_types import Ge, Gt, Le, Lt
+
+from rtraj_cli.campaign.samples import Campaign, SampleResult, run_sample
+from rtraj_cli.flight.chunk import SEGMENT_FIELDS, VARIED_CONSTANTS
+from rtraj_cli.flight.events import OK
+from rtraj_cli.flight.plan import Plan, build_plan, plan_numbers
+from rtraj_cli.io.curve_files import read_drag_curve, read_thrust_curve
+from rtraj_cli.io.file_cache import read_once
+from rtraj_cli.physics.atmosphere import MAX_ALTITUDE, temperature_offset
+from rtraj_cli.physics.weather import local_air
+from rtraj_cli.vehicle.config import SECTIONS, STAGE_PATH
+from rtraj_cli.vehicle.config_files import validate_config
+from rtraj_cli.vehicle.dispersion import draw_samples
+from rtraj_cli.vehicle.model import build_model, initial_position, rail_axis
+from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS
+
+STAGE_KEYS = ("thrust_scale", "burn_time_scale", "drag_scale", "initial_mass_kg", "propellant_mass_kg",
+              "ignition_delay_s")  # fmt: skip
+SITE_KEYS = {
+    "launch_site": ("ground_temperature_K", "rail_length_m"),
+    "initial_conditions": ("mass_center_height_m", "rail_offset_m", "rail_inclination_deg",
+                           "rail_azimuth_deg", "initial_speed_m_s"),
+    "staging": ("delay_s",),
+    "recovery": ("main_deploy_altitude_m",),
+}
+# The dispersed keys the batch path sets (stageK.KEY for any stage K).
+BATCH_KEYS = tuple(f"stageK.{key}" for key in STAGE_KEYS) + tuple(
+    f"{section}.{key}" for section, keys in SITE_KEYS.items() for key in keys
+)
+# Below this --flight-timeout, a compiled flight could reach it (one stops at the step limit
+# within about a second): such campaigns fly sample by sample, each under its alarm.
+MIN_BATCH_TIMEOUT_S = 10.0
+
+
+def batch_key(path: str) -> bool:
+    """Return whether the batch path sets a dispersed key (a dotted path)."""
+    section, _, key = path.partition(".")
+    if STAGE_PATH.fullmatch(section):
+        return key in STAGE_KEYS
+    return key in SITE_KEYS.get(section, ())
+
+
+def batch_unsupported(campaign: Campaign) -> str | None:
+    """Return why a campaign flies sample by sample, or None when the batch path flies it."""
+    if campaign.solver != "compiled":
+        return "the reference solver"
+    if campaign.trajectories:
+        return "--trajectories"
+    if campaign.flight_timeout and campaign.flight_timeout < MIN_BATCH_TIMEOUT_S:
+        return f"a --flight-timeout under {MIN_BATCH_TIMEOUT_S:g} s"
+    outside = [path for path in campaign.dispersion.paths if not batch_key(path)]
+    if outside:
+        return f"the dispersed key {outside[0]}"
+    if _base(campaign).plan.inputs.factors is not None:
+        return "the stochastic force"
+    return None
+
+
+# --------------------------------------------------------------------------------------
+# The nominal flight, once per process and campaign
+
+
+@dataclass(frozen=True)
+class _Base:
+    config: object  # the nominal Config
+    model: object  # its FlightModel
+    plan: Plan
+    inputs: object  # the plan's compiled inputs, with the curves as read from their files
+    file_burn_times: tuple[float, ...]  # each stage's thrust curve's, unscaled [s]
+    curve_roles: tuple[tuple[str, int], ...]  # each curve: ("drag" | "thrust", stage)
+
+
+_BASES: dict[tuple, _Base] = {}
+
+
+def _base(campaign: Campaign) -> _Base:
+    key = (campaign.config_toml, campaign.solver)
+    base = _BASES.get(key)
+    if base is None:
+        _BASES.clear()
+        base = _BASES[key] = _build_base(campaign)
+    return base
+
+
+def _build_base(campaign: Campaign) -> _Base:
+    from rtraj_cli.flight import kernel
+
+    config = validate_config(campaign.raw, "the campaign's configuration")
+    model = build_model(config)
+    plan = build_plan(model)
+    tables = config.stage_tables
+    count = len(tables)
+    thrust = [read_once(read_thrust_curve, stage.thrust_curve, stage.motor) for stage in tables]
+    drag = [read_once(read_drag_curve, stage.drag_curve) for stage in tables]
+    spent = [read_once(read_drag_curve, stage.spent_drag_curve) if stage.spent_drag_curve else drag[k]
+             for k, stage in enumerate(tables)]  # fmt: skip
+    # the plan's curves (build_plan): each configuration's drag curve, each motor's thrust;
+    # configurations past the stages are the spent stages, flying their own drag curve
+    pchips, roles = [None] * len(plan.inputs.curves), [None] * len(plan.inputs.curves)
+    for j, row in enumerate(plan.inputs.configurations):
+        stage = j if j < count else j - count
+        pchips[row["drag_curve"]] = (drag[stage] if j < count else spent[stage]).pchip
+        roles[row["drag_curve"]] = ("drag", stage)
+    for k, row in enumerate(plan.inputs.motors):
+        pchips[row["thrust_curve"]] = thrust[k].pchip
+        roles[row["thrust_curve"]] = ("thrust", k)
+    inputs = kernel.compiled_inputs(plan)
+    inputs = inputs._replace(curves=kernel.curve_set(pchips))
+    return _Base(config, model, plan, inputs, tuple(curve.burn_time for curve in thrust), tuple(roles))
+
+
+# --------------------------------------------------------------------------------------
+# The screen: which samples might be invalid
+
+
+def _field_bounds_hold(section: str, key: str, values: np.ndarray) -> np.ndarray:
+    """Return where values satisfy the schema's field constraints of a key (and are finite)."""
+    table = SECTIONS["stage1" if STAGE_PATH.fullmatch(section) else section]
+    ok = np.isfinite(values)
+    for rule in table.model_fields[key].metadata:
+        if isinstance(rule, Gt):
+            ok &= values > rule.gt
+        elif isinstance(rule, Ge):
+            ok &= values >= rule.ge
+        elif isinstance(rule, Lt):
+            ok &= values < rule.lt
+        elif isinstance(rule, Le):
+            ok &= values <= rule.le
+        else:  # a constraint this screen does not know: the per-sample path decides
+            ok &= False
+    return ok
+
+
+@dataclass
+class _Chunk:
+    """A chunk's samples: their draws and every number of their flights."""
+
+    indices: list[int]
+    seeds: list[int]
+    values: np.ndarray  # (n, keys)
+    valid: np.ndarray  # (n,) bool: passed the screen
+    constants: np.ndarray  # (n, len(VARIED_CONSTANTS))
+    segment_numbers: np.ndarray  # (n, 5, segments)
+    motor_numbers: np.ndarray  # (n, 2, motors)
+    curve_scales: np.ndarray  # (n, curves, 5)
+
+
+def _prepare(campaign: Campaign, base: _Base, indices: list[int]) -> _Chunk:
+    """Return a chunk's samples drawn, screened and turned into their flights' numbers."""
+    seeds, values = draw_samples(campaign.dispersion, campaign.nominal, campaign.seed, indices)
+    n = len(indices)
+    config, model, plan = base.config, base.model, base.plan
+    tables = config.stage_tables
+    count = len(tables)
+    seed_form = config.stages is None
+    valid = np.ones(n, dtype=bool)
+    dispersed = {}
+    for j, path in enumerate(campaign.dispersion.paths):
+        section, _, key = path.partition(".")
+        valid &= _field_bounds_hold(section, key, values[:, j])
+        dispersed[path] = values[:, j]
+
+    def value(section: str, key: str, nominal) -> np.ndarray:
+        given = dispersed.get(f"{section}.{key}")
+        return np.full(n, nominal, dtype=float) if given is None else given
+
+    stage = {key: [value(f"stage{k + 1}", key, getattr(tables[k], key)) for k in range(count)]
+             for key in ("thrust_scale", "burn_time_scale", "drag_scale", "initial_mass_kg",
+                         "propellant_mass_kg")}  # fmt: skip
+    delays = [np.zeros(n)]
+    for k in range(1, count):
+        if seed_form:
+            delays.append(value("staging", "delay_s", config.staging.delay_s))
+        else:
+            delays.append(value(f"stage{k + 1}", "ignition_delay_s", tables[k].ignition_delay_s or 0.0))
+    initial, propellant = stage["initial_mass_kg"], stage["propellant_mass_kg"]
+    for k in range(count):  # Stage._check_masses and Config._check_stack
+        valid &= propellant[k] < initial[k]
+        if k + 1 < count:
+            valid &= initial[k + 1] < initial[k] - propellant[k]
+    stretch = stage["burn_time_scale"]
+    # ThrustCurve.scaled: the burn time x the stretch; the thrust x thrust_scale / stretch
+    burn = [base.file_burn_times[k] * stretch[k] for k in range(count)]
+    recovery = config.recovery
+    deploy = None
+    if recovery.main_deploy_altitude_m is not None or "recovery.main_deploy_altitude_m" in dispersed:
+        deploy = value("recovery", "main_deploy_altitude_m", recovery.main_deploy_altitude_m)
+        if not recovery.has("main"):
+            valid &= deploy <= 0.0  # Recovery._check_canopies
+    numbers = plan_numbers(initial, propellant, burn, delays, deploy)
+    for rate in numbers["mass_rate"]:
+        valid &= np.isfinite(rate)
+    segment_numbers = _numbers(plan, SEGMENT_FIELDS, plan.inputs.segments, numbers, n)
+    motor_numbers = _numbers(plan, ("ignition_time", "burn_time"), plan.inputs.motors, numbers, n)
+    powered = sum(delays[k] + burn[k] for k in range(count))  # build_model's step bound
+    valid &= powered / model.max_step <= MAX_SOLVER_STEPS * (1.0 - 1e-9)
+
+    constants, site_valid = _constants(campaign, base, value, n)
+    valid &= site_valid
+
+    scales = np.empty((n, len(base.curve_roles), 5))
+    for j, (role, k) in enumerate(base.curve_roles):
+        if role == "thrust":
+            x_factor, y_factor = stretch[k], stage["thrust_scale"][k] / stretch[k]
+        else:
+            x_factor, y_factor = np.ones(n), stage["drag_scale"][k]
+        scales[:, j, 0], scales[:, j, 1] = x_factor, y_factor
+        # Pchip.scaled's powers, worked out as there (Python floats: libm's pow)
+        for i, (kx, f) in enumerate(zip(x_factor.tolist(), y_factor.tolist())):
+            scales[i, j, 2:] = f / kx**3, f / kx**2, f / kx
+    return _Chunk(list(indices), seeds, values, valid, constants, segment_numbers, motor_numbers, scales)
+
+
+def _numbers(plan: Plan, fields, rows: np.ndarray, numbers: dict, n: int) -> np.ndarray:
+    """Return (n, len(fields), len(rows)): each row's fields, from numbers where the plan took them."""
+    out = np.empty((n, len(fields), len(rows)))
+    for f, field in enumerate(fields):
+        for k, source in enumerate(plan.number_sources[field]):
+            out[:, f, k] = rows[field][k] if source is None else numbers[source.name][source.index]
+    return out
+
+
+def _constants(campaign: Campaign, base: _Base, value, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return each sample's VARIED_CONSTANTS and where the flight model can be built from them."""
+    c = base.plan.inputs.constants
+    nominal = [getattr(c, name) for name in VARIED_CONSTANTS]
+    constants = np.tile(np.array(nominal, dtype=float), (n, 1))
+    valid = np.ones(n, dtype=bool)
+    paths = set(campaign.dispersion.paths)
+    site = base.config.launch_site
+    model = base.model
+    if "launch_site.ground_temperature_K" in paths:
+        if len(model.weather.atmosphere.table):
+            valid[:] = False  # a measured atmosphere gives the temperature (build_model refuses it)
+        else:
+            for i, temperature in enumerate(value("launch_site", "ground_temperature_K", None).tolist()):
+                try:
+                    offset = temperature_offset(temperature, site.elevation_m, model.site.radius)
+                    density = local_air(model.weather.atmosphere, site.elevation_m, model.site.radius, offset).rho
+                except (ValueError, ArithmeticError):
+                    valid[i] = False
+                    continue
+                constants[i, 0], constants[i, 1] = offset, density
+                valid[i] &= math.isfinite(density)
+    if "launch_site.rail_length_m" in paths:
+        constants[:, 2] = value("launch_site", "rail_length_m", None)
+    init = base.config.initial_conditions
+    angles = {"mass_center_height_m", "rail_offset_m", "rail_inclination_deg", "rail_azimuth_deg"}
+    if any(f"initial_conditions.{key}" in paths for key in angles):
+        columns = [value("initial_conditions", key, getattr(init, key)).tolist()
+                   for key in ("mass_center_height_m", "rail_offset_m", "rail_inclination_deg", "rail_azimuth_deg")]  # fmt: skip
+        for i, (height, offset, inclination_deg, azimuth_deg) in enumerate(zip(*columns)):
+            # build_model's conversions and functions, per sample
+            inclination, azimuth = math.radians(inclination_deg), math.radians(azimuth_deg)
+            constants[i, 3:6] = rail_axis(inclination, azimuth)
+            position = initial_position(height, offset, inclination, azimuth)
+            constants[i, 6:9] = position
+            valid[i] &= all(math.isfinite(v) for v in position) and position[2] >= 0.0
+            valid[i] &= site.elevation_m + position[2] <= MAX_ALTITUDE
+    if "initial_conditions.initial_speed_m_s" in paths:
+        constants[:, 9] = value("initial_conditions", "initial_speed_m_s", None)
+    return constants, valid
+
+
+# --------------------------------------------------------------------------------------
+# Flying a chunk
+
+
+def warm_up(campaign: Campaign) -> None:
+    """Load the batch path's compiled loop here (compiling it once per installation), so that
+    forked workers inherit it, and the nominal flight's plan; nothing for campaigns it does
+    not cover."""
+    if batch_unsupported(campaign) is not None:
+        return
+    _fly(_base(campaign), _prepare(campaign, _base(campaign), [0]), np.zeros(0, dtype=np.int64))
+
+
+def _fly(base: _Base, chunk: _Chunk, todo: np.ndarray):
+    """Return the records (events, segments, outcome) and statuses of a chunk's samples `todo`."""
+    from rtraj_cli.flight import kernel
+    from rtraj_cli.flight.record import new_record
+
+    n = len(chunk.indices)
+    template = new_record(len(base.plan.inputs.segments))
+    events = np.repeat(template.events[None, :], n, axis=0)
+    segments = np.repeat(template.segments[None, :], n, axis=0)
+    outcome = np.repeat(template.outcome[None, :], n, axis=0)
+    status = np.full(n, -1, dtype=np.int64)
+    kernel.fly_chunk(base.inputs, todo, chunk.constants, chunk.segment_numbers, chunk.motor_numbers,
+                     chunk.curve_scales, events, segments, outcome, status)  # fmt: skip
+    return events, segments, outcome, status
+
+
+def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
+    """Return the samples of one chunk, flown on the batch path (see the module's docstring)."""
+    from rtraj_cli.campaign.batch_rows import summary_columns
+
+    base = _base(campaign)
+    chunk = _prepare(campaign, base, indices)
+    events, segments, outcome, status = _fly(base, chunk, np.flatnonzero(chunk.valid))
+    flown = status == OK
+    rows_of = np.flatnonzero(flown)
+    columns, fallback = summary_columns(
+        base.plan, events[rows_of], segments[rows_of], outcome[rows_of, 0], campaign.result_columns,
+        chunk.segment_numbers[rows_of, 3], chunk.segment_numbers[rows_of, 4],
+    )  # fmt: skip
+    summary_at = {int(i): j for j, i in enumerate(rows_of) if not fallback[j]}
+    paths = campaign.dispersion.paths
+    results = []
+    for i, index in enumerate(indices):
+        j = summary_at.get(i)
+        if j is None:  # invalid, failed or unusual: the per-sample path words it
+            results.append(run_sample(campaign, index))
+            continue
+        row = {"sample": index, "status": "ok", "error": None, "stochastic_seed": chunk.seeds[i],
+               **dict(zip(paths, chunk.values[i].tolist()))}  # fmt: skip
+        row.update({name: column[j] for name, column in columns.items()})
+        results.append(SampleResult(row))
+    return results

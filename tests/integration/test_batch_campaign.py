@@ -1,0 +1,204 @@
+"""The batch path of a campaign gives the rows of the per-sample path, bit for bit (issue 14).
+
+The per-sample path (`per_sample_chunk`) validates, builds and flies every sample as a
+whole configuration, as `rtraj run` does; it is the reference here. The batch path
+(`rtraj_cli.campaign.batch`) sets only the numbers the dispersed keys change and flies the
+chunk in one compiled loop. Rows are compared value by value, exactly (no tolerance):
+floats bit for bit, None where None, the same status and error message.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from rtraj_cli.campaign import batch
+from rtraj_cli.campaign.run import run_campaign
+from rtraj_cli.campaign.samples import per_sample_chunk, prepare_campaign, run_chunk
+from tests.conftest import CONFIGS, write_config
+
+pytest.importorskip("numba")
+
+# Every key the batch path sets, dispersed about the nominal flight; spreads that keep the
+# samples valid and ordinary.
+ORDINARY = {
+    "stage1.thrust_scale": {"normal": 0.02},
+    "stage1.burn_time_scale": {"normal": 0.01},
+    "stage1.drag_scale": {"normal": 0.05},
+    "stage1.initial_mass_kg": {"normal": 0.5},
+    "stage1.propellant_mass_kg": {"normal": 0.2},
+    "launch_site.ground_temperature_K": {"uniform": [285.0, 305.0]},
+    "launch_site.rail_length_m": {"normal": 0.3},
+    "initial_conditions.rail_inclination_deg": {"uniform": [1.0, 6.0]},
+    "initial_conditions.rail_azimuth_deg": {"uniform": [0.0, 360.0]},
+    "initial_conditions.mass_center_height_m": {"normal": 0.05},
+    "initial_conditions.rail_offset_m": {"uniform": [0.0, 0.05]},
+    "initial_conditions.initial_speed_m_s": {"uniform": [0.0, 1e-6]},
+}
+UPPER_STAGE = {
+    "stage2.thrust_scale": {"normal": 0.02},
+    "stage2.burn_time_scale": {"normal": 0.01},
+    "stage2.drag_scale": {"normal": 0.05},
+    "stage2.initial_mass_kg": {"normal": 0.3},
+    "stage2.propellant_mass_kg": {"normal": 0.1},
+}
+
+
+def config_raw(name: str) -> dict:
+    """Return a shipped configuration as a dict, its file paths made absolute."""
+    raw = tomllib.loads((CONFIGS / name).read_text())
+    tables = raw.get("stages") or [raw[key] for key in ("stage1", "stage2")]
+    for table in tables:
+        for key in ("thrust_curve", "drag_curve", "spent_drag_curve"):
+            if key in table:
+                table[key] = str((CONFIGS / table[key]).resolve())
+    return raw
+
+
+def dispersion_for(raw: dict) -> dict:
+    dispersion = dict(ORDINARY)
+    stages = raw.get("stages")
+    if stages is None:
+        dispersion.update(UPPER_STAGE)
+        dispersion["staging.delay_s"] = {"uniform": [0.5, 2.0]}
+    elif len(stages) > 1:
+        dispersion.update(UPPER_STAGE)
+        if "ignition_delay_s" in stages[1]:
+            dispersion["stage2.ignition_delay_s"] = {"uniform": [0.0, 1.0]}
+    if raw["recovery"].get("main_deploy_altitude_m") is not None:
+        dispersion["recovery.main_deploy_altitude_m"] = {"normal": 30.0}
+    return dispersion
+
+
+def same_value(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float):
+        return (math.isnan(a) and math.isnan(b)) or a == b
+    return type(a) is type(b) and a == b
+
+
+def assert_same_rows(batch_rows, reference_rows):
+    assert len(batch_rows) == len(reference_rows)
+    for got, want in zip(batch_rows, reference_rows):
+        assert got.row.keys() == want.row.keys(), want.row["sample"]
+        for key in want.row:
+            assert same_value(got.row[key], want.row[key]), (want.row["sample"], key, got.row[key], want.row[key])
+
+
+def campaign_of(tmp_path, raw, dispersion, seed=11):
+    raw = dict(raw, dispersion=dispersion)
+    return prepare_campaign(write_config(tmp_path, raw, "campaign.toml"), seed=seed, solver="compiled")
+
+
+@pytest.fixture
+def count_per_sample(monkeypatch):
+    """Count the samples the batch path sends through the per-sample path."""
+    calls = []
+    original = batch.run_sample
+
+    def counted(campaign, index):
+        calls.append(index)
+        return original(campaign, index)
+
+    monkeypatch.setattr(batch, "run_sample", counted)
+    return calls
+
+
+@pytest.mark.parametrize("name", ["spaceport.toml", "black_rock.toml", "one_stage.toml", "three_stage.toml"])
+def test_the_batch_path_gives_the_per_sample_rows(tmp_path, name, count_per_sample):
+    raw = config_raw(name)
+    campaign = campaign_of(tmp_path, raw, dispersion_for(raw))
+    assert batch.batch_unsupported(campaign) is None
+    indices = list(range(3, 43))
+    rows = batch.run_chunk(campaign, indices)
+    flown_by_batch = len(indices) - len(count_per_sample)
+    reference = per_sample_chunk(campaign, indices)
+    assert_same_rows(rows, reference)
+    assert all(result.row["status"] == "ok" for result in reference)
+    # ordinary samples are the batch path's own: none went the per-sample way
+    assert flown_by_batch == len(indices), count_per_sample
+
+
+def test_invalid_and_failed_samples_keep_their_status_and_message(tmp_path, count_per_sample):
+    """Draws far outside the keys' ranges: every rule of the schema and the model gets its
+    invalid samples (a negative mass or angle, propellant above the stage, an upper stage
+    heavier than the stack below, a start below the ground), and the rows stay the
+    per-sample path's."""
+    raw = config_raw("spaceport.toml")
+    dispersion = {
+        "stage1.thrust_scale": {"normal": 0.4},  # some never leave the rail, or exceed 0
+        "stage1.propellant_mass_kg": {"normal": 8.0},
+        "stage2.initial_mass_kg": {"normal": 6.0},
+        "initial_conditions.rail_inclination_deg": {"normal": 5.0, "mean": 5.0},
+        "initial_conditions.rail_offset_m": {"uniform": [0.0, 10.0]},
+        "launch_site.rail_length_m": {"normal": 2.0},
+        "recovery.main_deploy_altitude_m": {"normal": 100.0},
+    }
+    campaign = campaign_of(tmp_path, raw, dispersion, seed=5)
+    indices = list(range(80))
+    rows = batch.run_chunk(campaign, indices)
+    reference = per_sample_chunk(campaign, indices)
+    assert_same_rows(rows, reference)
+    statuses = [result.row["status"] for result in reference]
+    assert statuses.count("invalid") >= 8 and statuses.count("ok") >= 20, statuses
+    # the screen sent the invalid samples (and only the doubtful) to the per-sample path
+    assert set(count_per_sample) >= {r.row["sample"] for r in reference if r.row["status"] != "ok"}
+
+
+def test_a_campaign_the_batch_path_does_not_cover_flies_sample_by_sample(tmp_path):
+    raw = config_raw("spaceport.toml")
+    wind = dict(raw, wind={"model": "constant", "speed_m_s": 5.0, "from_deg": 270.0})
+    reasons = {
+        "reference": (raw, {"stage1.thrust_scale": {"normal": 0.02}}, "reference"),
+        "key": (wind, {"wind.speed_m_s": {"normal": 1.0}}, "compiled"),
+        "stochastic": (dict(raw, stochastics={"enabled": True, "bound": 0.01}),
+                       {"stage1.thrust_scale": {"normal": 0.02}}, "compiled"),
+    }
+    found = {}
+    for name, (config, dispersion, solver) in reasons.items():
+        path = write_config(tmp_path, dict(config, dispersion=dispersion), f"{name}.toml")
+        found[name] = batch.batch_unsupported(prepare_campaign(path, solver=solver))
+    assert found == {
+        "reference": "the reference solver",
+        "key": "the dispersed key wind.speed_m_s",
+        "stochastic": "the stochastic force",
+    }
+    campaign = prepare_campaign(write_config(tmp_path, dict(raw, dispersion=ORDINARY), "c.toml"), solver="compiled")
+    assert batch.batch_unsupported(campaign) is None
+    assert batch.batch_unsupported(campaign.__class__(**{**campaign.__dict__, "trajectories": True})) == "--trajectories"
+    assert batch.batch_unsupported(campaign.__class__(**{**campaign.__dict__, "flight_timeout": 2.0})) == (
+        "a --flight-timeout under 10 s"
+    )
+
+
+def test_samples_parquet_is_the_same_on_either_path(tmp_path, monkeypatch):
+    """The whole campaign (part files, merge): samples.parquet of the batch path and of the
+    per-sample path hold the same table."""
+    raw = config_raw("spaceport.toml")
+    campaign = campaign_of(tmp_path, raw, dispersion_for(raw), seed=3)
+    run_campaign(campaign, tmp_path / "batch", 120, workers=1)
+    monkeypatch.setattr(batch, "batch_unsupported", lambda campaign: "forced")
+    assert run_chunk(campaign, [0])[0].row == per_sample_chunk(campaign, [0])[0].row
+    run_campaign(campaign, tmp_path / "per-sample", 120, workers=1)
+    got = pq.read_table(tmp_path / "batch" / "samples.parquet")
+    want = pq.read_table(tmp_path / "per-sample" / "samples.parquet")
+    assert got.schema == want.schema
+    assert got.equals(want)
+
+
+def test_a_sampled_key_equal_to_its_bound_is_screened_as_the_schema_does(tmp_path, count_per_sample):
+    """Bounds are the schema's own (pydantic field constraints): inclusive and exclusive
+    ends (rail_inclination_deg ge 0, le 90; rail_length_m gt 0) decide as validation does."""
+    raw = config_raw("spaceport.toml")
+    assert batch._field_bounds_hold("launch_site", "rail_length_m", np.array([0.0, 1e-300])).tolist() == [False, True]
+    assert batch._field_bounds_hold("initial_conditions", "rail_inclination_deg",
+                                    np.array([0.0, 90.0, 90.0000001, -0.0, np.nan])).tolist() == [
+        True, True, False, True, False]  # fmt: skip
+    # a vertical rail, at the inclusive bound: flown by the batch path
+    campaign = campaign_of(tmp_path, raw, {"initial_conditions.rail_inclination_deg": {"uniform": [0.0, 0.0]}})
+    rows = batch.run_chunk(campaign, [0, 1])
+    assert [r.row["status"] for r in rows] == ["ok", "ok"] and count_per_sample == []
+    assert_same_rows(rows, per_sample_chunk(campaign, [0, 1]))
