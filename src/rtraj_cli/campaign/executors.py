@@ -115,16 +115,20 @@ def pool_chunks(
     )
     finished = broken = False
     try:
-        futures = [
+        # a set, each future dropped once its chunk is taken: a future holds its chunk's
+        # results, and keeping them all held every row of the campaign twice over
+        futures = {
             executor.submit(run_chunk, campaign, chunk)
             for chunk in make_chunks(indices, workers, campaign.solver)
-        ]
+        }
         for future in as_completed(futures):
+            futures.discard(future)
             try:
                 results = future.result()
             except BrokenProcessPool:
                 broken = True  # the chunks that finished before are still worth keeping
                 continue
+            del future
             yield results
         if broken:
             raise WorkerLost("a worker process died")

@@ -201,9 +201,10 @@ class CampaignStore:
     def finish(self, n: int) -> pa.Table:
         """Merge every finished sample into samples.parquet, sorted by index; return the table."""
         table = pa.concat_tables(self._tables) if self._tables else self.schema.empty_table()
-        order = np.argsort(table.column("sample").to_numpy(), kind="stable")
-        table = table.take(order)
-        # a sample can be both in samples.parquet and in a part (killed while merging)
+        # sorted by sample, each once: a sample can be both in samples.parquet and in a part
+        # (killed while merging); its first copy is kept. One copy of the rows, made once:
+        # the parts are let go as it is made
+        self._tables = []
         _, first = np.unique(table.column("sample").to_numpy(), return_index=True)
         table = table.take(first).combine_chunks()
         if table.num_rows != n:
