@@ -181,7 +181,7 @@ def test_samples_parquet_is_the_same_on_either_path(tmp_path, monkeypatch):
     campaign = campaign_of(tmp_path, raw, dispersion_for(raw), seed=3)
     run_campaign(campaign, tmp_path / "batch", 120, workers=1)
     monkeypatch.setattr(batch, "batch_unsupported", lambda campaign: "forced")
-    assert run_chunk(campaign, [0])[0].row == per_sample_chunk(campaign, [0])[0].row
+    assert run_chunk(campaign, [0]).table.to_pylist() == [per_sample_chunk(campaign, [0])[0].row]
     run_campaign(campaign, tmp_path / "per-sample", 120, workers=1)
     got = pq.read_table(tmp_path / "batch" / "samples.parquet")
     want = pq.read_table(tmp_path / "per-sample" / "samples.parquet")

@@ -21,7 +21,7 @@ from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
-from rtraj_cli.campaign.samples import Campaign, SampleResult, run_chunk
+from rtraj_cli.campaign.samples import Campaign, ChunkResult, run_chunk
 from rtraj_cli.errors import InputError, RtrajError
 
 # Samples per part file, at most: about a second of flying on each path, so that an
@@ -58,7 +58,7 @@ def make_chunks(indices: list[int], parallelism: int, solver: str = "reference")
     return [indices[k : k + size] for k in range(0, len(indices), size)]
 
 
-def serial_chunks(campaign: Campaign, indices: list[int]) -> Iterator[list[SampleResult]]:
+def serial_chunks(campaign: Campaign, indices: list[int]) -> Iterator[ChunkResult]:
     """Yield the samples flown in this process, a chunk at a time."""
     for chunk in make_chunks(indices, 1, campaign.solver):
         yield run_chunk(campaign, chunk)
@@ -105,7 +105,7 @@ class WorkerLost(RtrajError):
 
 def pool_chunks(
     campaign: Campaign, indices: list[int], workers: int
-) -> Iterator[list[SampleResult]]:
+) -> Iterator[ChunkResult]:
     """Yield the samples flown by a pool of ``workers`` processes, a chunk at a time."""
     executor = ProcessPoolExecutor(
         max_workers=workers,
@@ -143,7 +143,7 @@ def pool_chunks(
 
 def dask_chunks(
     campaign: Campaign, indices: list[int], address: str
-) -> Iterator[list[SampleResult]]:
+) -> Iterator[ChunkResult]:
     """Yield the samples flown on the Dask cluster whose scheduler is at ``address``."""
     try:
         from distributed import Client

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import tomli_w
 
 from rtraj_cli.errors import FlightError, InputError
@@ -114,6 +115,34 @@ class SampleResult:
 
     row: dict
     trajectory: dict[str, np.ndarray] | None = None
+
+
+@dataclass
+class ChunkResult:
+    """A flown chunk, as a worker sends it back: its samples.parquet rows as a table (made
+    in the worker, which has the time to spare) and, if asked for, each sample's trajectory."""
+
+    table: pa.Table
+    trajectories: list[tuple[int, dict[str, np.ndarray]]]
+
+
+def samples_schema(paths: list[str], result_columns: tuple[str, ...] = RESULT_COLUMNS) -> pa.Schema:
+    """Return the schema of samples.parquet for a campaign dispersing ``paths``."""
+    fields = [
+        pa.field("sample", pa.int64()),
+        pa.field("status", pa.string()),
+        pa.field("error", pa.string()),
+        pa.field("stochastic_seed", pa.int64()),
+    ]
+    fields += [pa.field(path, pa.float64()) for path in paths]
+    fields += [pa.field(name, pa.float64()) for name in result_columns]
+    fields += [
+        pa.field("solver_steps", pa.int64()),
+        pa.field("solver_nfev", pa.int64()),
+        pa.field("skipped_sequences", pa.string()),
+        pa.field("warnings", pa.string()),
+    ]
+    return pa.schema(fields)
 
 
 def prepare_campaign(
@@ -280,18 +309,25 @@ def _fly(model, campaign: Campaign):
     return simulate(model)
 
 
-def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
+def run_chunk(campaign: Campaign, indices: list[int]) -> ChunkResult:
     """Return the samples of one chunk flown in order (the unit of work of every executor).
 
     On the batch path (`rtraj_cli.campaign.batch`) where it covers the campaign, else
     sample by sample: the same rows either way.
     """
+    results = None
     if campaign.solver == "compiled":
         from rtraj_cli.campaign import batch
 
         if batch.batch_unsupported(campaign) is None:
-            return batch.run_chunk(campaign, indices)
-    return per_sample_chunk(campaign, indices)
+            results = batch.run_chunk(campaign, indices)
+    if results is None:
+        results = per_sample_chunk(campaign, indices)
+    schema = samples_schema(campaign.dispersion.paths, campaign.result_columns)
+    return ChunkResult(
+        pa.Table.from_pylist([result.row for result in results], schema=schema),
+        [(result.row["sample"], result.trajectory) for result in results if result.trajectory is not None],
+    )
 
 
 def per_sample_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:

@@ -20,7 +20,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from rtraj_cli import __version__
-from rtraj_cli.campaign.samples import RESULT_COLUMNS, Campaign, SampleResult
+from rtraj_cli.campaign.samples import Campaign, ChunkResult, samples_schema
 from rtraj_cli.columns import TRAJECTORY_UNITS
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.result_sets import ResultSet, SetSpec
@@ -50,25 +50,6 @@ CAMPAIGN_SET = SetSpec(
 # A campaign resumed over a finished one extends it: that one's samples are kept (stored
 # in the manifest, outside the keys that must agree)
 EXTENDS_KEY = "extends"
-
-
-def samples_schema(paths: list[str], result_columns: tuple[str, ...] = RESULT_COLUMNS) -> pa.Schema:
-    """Return the schema of samples.parquet for a campaign dispersing ``paths``."""
-    fields = [
-        pa.field("sample", pa.int64()),
-        pa.field("status", pa.string()),
-        pa.field("error", pa.string()),
-        pa.field("stochastic_seed", pa.int64()),
-    ]
-    fields += [pa.field(path, pa.float64()) for path in paths]
-    fields += [pa.field(name, pa.float64()) for name in result_columns]
-    fields += [
-        pa.field("solver_steps", pa.int64()),
-        pa.field("solver_nfev", pa.int64()),
-        pa.field("skipped_sequences", pa.string()),
-        pa.field("warnings", pa.string()),
-    ]
-    return pa.schema(fields)
 
 
 class CampaignStore:
@@ -179,24 +160,18 @@ class CampaignStore:
             raise InputError(f"{path}: its columns do not match this campaign's dispersion")
         return table.replace_schema_metadata(None)
 
-    def add(self, results: list[SampleResult]) -> None:
+    def add(self, chunk: ChunkResult) -> None:
         """Store one finished chunk: its trajectories first, then its part file (atomically)."""
-        for result in results:
-            if result.trajectory is not None:
-                index = result.row["sample"]
-                table = arrow_table(
-                    result.trajectory,
-                    TRAJECTORY_UNITS,
-                    {"rtraj_version": __version__, "sample": str(index)},
-                )
-                path = self.parts / TRAJECTORIES_DIR / f"sample={index}" / "trajectory.parquet"
-                write_atomic(path, lambda p, t=table: pq.write_table(t, p))
-        table = pa.Table.from_pylist([result.row for result in results], schema=self.schema)
-        first = min(result.row["sample"] for result in results)
-        write_atomic(self.parts / f"part-{first:08d}.parquet", lambda p: pq.write_table(table, p))
+        for index, trajectory in chunk.trajectories:
+            table = arrow_table(trajectory, TRAJECTORY_UNITS, {"rtraj_version": __version__, "sample": str(index)})
+            path = self.parts / TRAJECTORIES_DIR / f"sample={index}" / "trajectory.parquet"
+            write_atomic(path, lambda p, t=table: pq.write_table(t, p))
+        table = chunk.table
+        samples = table.column("sample").to_numpy()
+        write_atomic(self.parts / f"part-{int(samples.min()):08d}.parquet", lambda p: pq.write_table(table, p))
         self._tables.append(table)
-        self.done.update(result.row["sample"] for result in results)
-        self.failed += sum(result.row["status"] != "ok" for result in results)
+        self.done.update(samples.tolist())
+        self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
 
     def finish(self, n: int) -> pa.Table:
         """Merge every finished sample into samples.parquet, sorted by index; return the table."""
