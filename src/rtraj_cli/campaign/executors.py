@@ -35,7 +35,7 @@ START_METHOD = "fork" if sys.platform == "linux" else "spawn"
 # starting and stopping the worker processes, measured on a 2-core machine
 # (docs/montecarlo.md, "Performance"): forked, 0.03 s to start and 0.01 s to stop; spawned,
 # about 1.2 s (each imports rtraj and loads the compiled kernel).
-FLIGHT_COST_S = {"reference": 0.1, "compiled": 1.1e-3}
+FLIGHT_COST_S = {"reference": 0.1, "compiled": 0.45e-3}  # compiled: on the batch path
 POOL_START_S = {"fork": 0.05, "spawn": 1.2}[START_METHOD]
 
 
@@ -44,8 +44,8 @@ def default_workers(solver: str, samples: int, cores: int | None = None) -> int:
 
     The machine's cores, unless starting them costs more than they save: the time saved,
     samples x flight time x (1 - 1/cores), must exceed the pool's start-up. On two cores
-    that takes about 90 compiled flights or 2 reference ones with forked workers (Linux),
-    about 2000 or 25 with spawned ones.
+    that takes about 220 compiled flights or 2 reference ones with forked workers (Linux),
+    about 5300 or 25 with spawned ones.
     """
     cores = cores or os.cpu_count() or 1
     saved = samples * FLIGHT_COST_S[solver] * (1.0 - 1.0 / cores)
