@@ -10,6 +10,9 @@ floats bit for bit, None where None, the same status and error message.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import time
 import tomllib
 
 import numpy as np
@@ -202,3 +205,32 @@ def test_a_sampled_key_equal_to_its_bound_is_screened_as_the_schema_does(tmp_pat
     rows = batch.run_chunk(campaign, [0, 1])
     assert [r.row["status"] for r in rows] == ["ok", "ok"] and count_per_sample == []
     assert_same_rows(rows, per_sample_chunk(campaign, [0, 1]))
+
+
+def _montecarlo(config, out, n, workers, *extra):
+    return [sys.executable, "-m", "rtraj_cli", "montecarlo", str(config), "-n", str(n), "--seed", "3",
+            "--workers", str(workers), "-o", str(out), "-q", "--solver", "compiled", *extra]  # fmt: skip
+
+
+def test_a_batch_campaign_killed_and_resumed_gives_the_files_of_one_run(tmp_path):
+    """kill -9 half-way through a batch-path campaign on one process, then --resume on two:
+    samples.parquet and dispersion.json byte for byte those of an uninterrupted run on two
+    (and of the per-sample path: the other tests)."""
+    raw = config_raw("spaceport.toml")
+    config = write_config(tmp_path, dict(raw, dispersion=dispersion_for(raw)), "campaign.toml")
+    n = 4000  # eight chunks of 500: a part file every quarter of a second or so
+    subprocess.run(_montecarlo(config, tmp_path / "whole", n, 2), check=True, timeout=300)
+    out = tmp_path / "killed"
+    process = subprocess.Popen(_montecarlo(config, out, n, 1), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while len(list((out / ".parts").glob("part-*.parquet"))) < 2:
+        assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+        time.sleep(0.01)
+    process.kill()
+    process.communicate(timeout=60)
+    kept = sum(pq.read_metadata(part).num_rows for part in (out / ".parts").glob("part-*.parquet"))
+    assert 0 < kept < n
+    resumed = subprocess.run(_montecarlo(config, out, n, 2, "--resume"), capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    for name in ("samples.parquet", "dispersion.json"):
+        assert (out / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
