@@ -39,8 +39,12 @@ from rtraj_cli.flight.events import OK
 from rtraj_cli.flight.plan import Plan, build_plan, plan_numbers
 from rtraj_cli.io.curve_files import read_drag_curve, read_thrust_curve
 from rtraj_cli.io.file_cache import read_once
-from rtraj_cli.physics.atmosphere import MAX_ALTITUDE, temperature_offset
-from rtraj_cli.physics.weather import local_air
+from rtraj_cli.physics.atmosphere import (
+    MAX_ALTITUDE,
+    _offset_air,
+    standard_atmosphere,
+    temperature_offset,
+)
 from rtraj_cli.vehicle.config import SECTIONS, STAGE_PATH
 from rtraj_cli.vehicle.config_files import validate_config
 from rtraj_cli.vehicle.dispersion import draw_samples
@@ -266,15 +270,16 @@ def _constants(campaign: Campaign, base: _Base, value, n: int) -> tuple[np.ndarr
         if len(model.weather.atmosphere.table):
             valid[:] = False  # a measured atmosphere gives the temperature (build_model refuses it)
         else:
-            for i, temperature in enumerate(value("launch_site", "ground_temperature_K", None).tolist()):
-                try:
-                    offset = temperature_offset(temperature, site.elevation_m, model.site.radius)
-                    density = local_air(model.weather.atmosphere, site.elevation_m, model.site.radius, offset).rho
-                except (ValueError, ArithmeticError):
-                    valid[i] = False
-                    continue
-                constants[i, 0], constants[i, 1] = offset, density
-                valid[i] &= math.isfinite(density)
+            # build_model's offset and ground density (local_air of the standard atmosphere:
+            # air_properties), on the chunk's array: the same operations element by element
+            radius = model.site.radius
+            offset = temperature_offset(value("launch_site", "ground_temperature_K", None), site.elevation_m, radius)
+            model_temperature, pressure, model_density = standard_atmosphere(site.elevation_m, radius)
+            temperature = model_temperature + offset
+            with np.errstate(all="ignore"):
+                density = _offset_air(model_temperature, pressure, model_density, temperature).rho
+            constants[:, 0], constants[:, 1] = offset, density
+            valid &= (temperature > 0.0) & np.isfinite(density)
     if "launch_site.rail_length_m" in paths:
         constants[:, 2] = value("launch_site", "rail_length_m", None)
     init = base.config.initial_conditions
