@@ -174,12 +174,39 @@ def test_draws_of_a_chunk_are_the_draws_of_its_samples_one_by_one():
         }
     )
     nominal = dict.fromkeys(dispersion.paths, 1.7)
-    indices = [0, 1, 2, 17, 999, 2**40]
-    seeds, values = draw_samples(dispersion, nominal, 9, indices)
-    for row, index in enumerate(indices):
-        seed, one = draw_sample(dispersion, nominal, 9, index)
-        assert seeds[row] == seed
-        assert values[row].tolist() == list(one.values())
+    # campaign seeds of one, two and four 32-bit words (four and more: SeedSequence mixes
+    # the words past its pool of four again), 0; indices up to 2**32 - 1; one past 32 bits
+    # (generators made one by one)
+    for campaign_seed, indices in [
+        (9, [0, 1, 2, 17, 999, 123456, 2**32 - 1]),
+        (0, list(range(40))),
+        (2**32 + 7, [5, 6]),
+        (2**100 + 3, [0, 77]),
+        (9, [3, 2**40]),
+    ]:
+        seeds, values = draw_samples(dispersion, nominal, campaign_seed, indices)
+        for row, index in enumerate(indices):
+            seed, one = draw_sample(dispersion, nominal, campaign_seed, index)
+            assert seeds[row] == seed, (campaign_seed, index)
+            assert values[row].tolist() == list(one.values()), (campaign_seed, index)
+
+
+def test_the_chunk_s_generator_states_are_numpy_s_and_checked_against_it(monkeypatch):
+    """_pcg64_states works out SeedSequence and PCG64's seeding; should it ever disagree
+    with numpy's (a change of numpy), every sample takes numpy's own way, same draws."""
+    from rtraj_cli.vehicle import dispersion as module
+
+    indices = list(range(0, 5000, 37))
+    states = module._pcg64_states(2024, indices)
+    for index, state in zip(indices, states):
+        assert state == np.random.PCG64(np.random.SeedSequence([2024, index])).state
+    monkeypatch.setattr(module, "_PCG_MULTIPLIER", module._PCG_MULTIPLIER + 2)
+    assert module._pcg64_states(2024, indices) == [None] * len(indices)
+    dispersion = parse({"stage1.thrust_scale": {"normal": 0.02}})
+    seeds, values = draw_samples(dispersion, {"stage1.thrust_scale": 1.0}, 2024, indices[:5])
+    one_by_one = [draw_sample(dispersion, {"stage1.thrust_scale": 1.0}, 2024, i) for i in indices[:5]]
+    assert seeds == [seed for seed, _ in one_by_one]
+    assert values[:, 0].tolist() == [one["stage1.thrust_scale"] for _, one in one_by_one]
 
 
 def test_zero_spread_draws_the_nominal_exactly():

@@ -235,7 +235,9 @@ def draw_samples(
 
     The same numbers from the same streams, drawn a run of keys at a time: a run of normals
     is one standard_normal call (the same ziggurat draws, in order), a run of uniforms one
-    random call (uniform(low, high) is low + (high - low) times the same double).
+    random call (uniform(low, high) is low + (high - low) times the same double). Each
+    sample's generator is `default_rng([seed, i])`'s PCG64 state, worked out for the whole
+    chunk at once (`_pcg64_states`) and set into one reused generator.
     """
     runs = []  # (first key, end, normal?)
     for j, (_, distribution) in enumerate(dispersion.entries):
@@ -250,15 +252,96 @@ def draw_samples(
         for path, d in dispersion.entries
     ])  # fmt: skip
     spread = np.array([d.normal if d.normal is not None else d.uniform[1] - d.uniform[0] for d in entries])
+    indices = list(indices)
     seeds = []
-    values = np.empty((len(indices), len(entries)))
-    for row, index in enumerate(indices):
-        rng = np.random.default_rng([seed, index])
+    draws = np.empty((len(indices), len(entries)))
+    bit_generator = np.random.PCG64()
+    shared = np.random.Generator(bit_generator)
+    for row, (index, state) in enumerate(zip(indices, _pcg64_states(seed, indices))):
+        if state is None:
+            rng = np.random.default_rng([seed, index])
+        else:
+            bit_generator.state = state
+            rng = shared
         seeds.append(int(rng.integers(STOCHASTIC_SEED_BOUND)))
         for first, end, normal in runs:
-            draws = rng.standard_normal(end - first) if normal else rng.random(end - first)
-            values[row, first:end] = centre[first:end] + spread[first:end] * draws
-    return seeds, values
+            draws[row, first:end] = rng.standard_normal(end - first) if normal else rng.random(end - first)
+    return seeds, centre + spread * draws
+
+
+# numpy's SeedSequence (NEP 19; numpy.random.bit_generator) and PCG64's seeding from it
+_INIT_A, _MULT_A, _INIT_B, _MULT_B = 0x43B0D7E5, 0x931E8875, 0x8B51F9DD, 0x58F38DED
+_MIX_L, _MIX_R = 0xCA01F9DD, 0x4973F715
+_POOL_SIZE = 4
+_PCG_MULTIPLIER = (2549297995355413924 << 64) + 4865540595714422341
+_MASK_128 = (1 << 128) - 1
+
+
+def _words(value: int) -> list[int]:
+    """Return an integer's 32-bit words, least significant first ([0] for 0), as SeedSequence takes it."""
+    words = []
+    while value:
+        words.append(value & 0xFFFFFFFF)
+        value >>= 32
+    return words or [0]
+
+
+def _pcg64_states(seed: int, indices: list[int]) -> list[dict | None]:
+    """Return the bit-generator state of `default_rng([seed, i])` for each i (None: work
+    it out the slow way, for an index of more than 32 bits).
+
+    SeedSequence([seed, i]) hashes the integers' 32-bit words into a pool of four and draws
+    PCG64's 128-bit state and increment from it: the same uint32 arithmetic here, on the
+    chunk's arrays at once, 1 us a sample against 12 us for a generator made per sample.
+    The first sample is checked against numpy's own (should numpy ever change its seeding,
+    every sample takes the slow way, with the same results).
+    """
+    index = np.asarray(indices, dtype=np.uint64)
+    if not len(index) or index.max() >= 2**32 or seed < 0:
+        return [None] * len(index)
+    n = len(index)
+    entropy = [np.full(n, word, dtype=np.uint32) for word in _words(seed)] + [index.astype(np.uint32)]
+    hash_const = _INIT_A
+
+    def hashmix(value):
+        nonlocal hash_const
+        value = value ^ np.uint32(hash_const)
+        hash_const = (hash_const * _MULT_A) & 0xFFFFFFFF
+        value = value * np.uint32(hash_const)
+        return value ^ (value >> np.uint32(16))
+
+    def mix(x, y):
+        result = np.uint32(_MIX_L) * x - np.uint32(_MIX_R) * y
+        return result ^ (result >> np.uint32(16))
+
+    with np.errstate(over="ignore"):
+        zeros = np.zeros(n, dtype=np.uint32)
+        pool = [hashmix(entropy[i] if i < len(entropy) else zeros) for i in range(_POOL_SIZE)]
+        for source in range(_POOL_SIZE):
+            for target in range(_POOL_SIZE):
+                if source != target:
+                    pool[target] = mix(pool[target], hashmix(pool[source]))
+        for source in range(_POOL_SIZE, len(entropy)):
+            for target in range(_POOL_SIZE):
+                pool[target] = mix(pool[target], hashmix(entropy[source]))
+        hash_const = _INIT_B
+        words = []
+        for k in range(8):  # generate_state(4, np.uint64)
+            value = pool[k % _POOL_SIZE] ^ np.uint32(hash_const)
+            hash_const = (hash_const * _MULT_B) & 0xFFFFFFFF
+            value = value * np.uint32(hash_const)
+            words.append(value ^ (value >> np.uint32(16)))
+    seeds = np.stack(words, axis=1).astype("<u4").view("<u8").astype(np.uint64)
+    states = []
+    for high, low, inc_high, inc_low in seeds.tolist():  # pcg64_set_seed
+        increment = ((((inc_high << 64) | inc_low) << 1) | 1) & _MASK_128
+        state = (increment + ((high << 64) | low)) & _MASK_128
+        state = (state * _PCG_MULTIPLIER + increment) & _MASK_128
+        states.append({"bit_generator": "PCG64", "state": {"state": state, "inc": increment},
+                       "has_uint32": 0, "uinteger": 0})  # fmt: skip
+    if states[0]["state"] != np.random.PCG64(np.random.SeedSequence([seed, int(index[0])])).state["state"]:
+        return [None] * n
+    return states
 
 
 def apply_sample(raw: dict, values: dict[str, float], stochastic_seed: int) -> dict:
