@@ -16,12 +16,13 @@ import time
 import tomllib
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
 from rtraj_cli.campaign import batch
 from rtraj_cli.campaign.run import run_campaign
-from rtraj_cli.campaign.samples import per_sample_chunk, prepare_campaign, run_chunk
+from rtraj_cli.campaign.samples import per_sample_chunk, prepare_campaign, run_chunk, samples_schema
 from tests.conftest import CONFIGS, write_config
 
 pytest.importorskip("numba")
@@ -147,6 +148,10 @@ def test_invalid_and_failed_samples_keep_their_status_and_message(tmp_path, coun
     assert_same_rows(rows, reference)
     statuses = [result.row["status"] for result in reference]
     assert statuses.count("invalid") >= 8 and statuses.count("ok") >= 20, statuses
+    # the table a worker sends back, made column by column
+    schema = samples_schema(campaign.dispersion.paths, campaign.result_columns)
+    table = batch.chunk_table(campaign, indices, schema)
+    assert table.equals(pa.Table.from_pylist([result.row for result in reference], schema=schema))
     # the screen sent the invalid samples (and only the doubtful) to the per-sample path
     assert set(count_per_sample) >= {r.row["sample"] for r in reference if r.row["status"] != "ok"}
 

@@ -31,6 +31,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 from annotated_types import Ge, Gt, Le, Lt
 
 from rtraj_cli.campaign.samples import Campaign, SampleResult, run_sample
@@ -329,29 +330,54 @@ def _fly(base: _Base, chunk: _Chunk, todo: np.ndarray):
     return events, segments, outcome, status
 
 
-def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
-    """Return the samples of one chunk, flown on the batch path (see the module's docstring)."""
+def _flown(campaign: Campaign, indices: list[int]):
+    """Return a chunk flown on the batch path: (its _Chunk, the rows' columns from
+    batch_rows, each sample's position in those columns or -1, the per-sample path's
+    results of the others by position)."""
     from rtraj_cli.campaign.batch_rows import summary_columns
 
     base = _base(campaign)
     chunk = _prepare(campaign, base, indices)
     events, segments, outcome, status = _fly(base, chunk, np.flatnonzero(chunk.valid))
-    flown = status == OK
-    rows_of = np.flatnonzero(flown)
+    rows_of = np.flatnonzero(status == OK)
     columns, fallback = summary_columns(
         base.plan, events[rows_of], segments[rows_of], outcome[rows_of, 0], campaign.result_columns,
         chunk.segment_numbers[rows_of, 3], chunk.segment_numbers[rows_of, 4],
     )  # fmt: skip
-    summary_at = {int(i): j for j, i in enumerate(rows_of) if not fallback[j]}
+    position = np.full(len(indices), -1, dtype=np.int64)
+    position[rows_of] = np.where(fallback, -1, np.arange(len(rows_of)))
+    # invalid, failed or unusual: the per-sample path words it
+    others = {i: run_sample(campaign, indices[i]) for i in np.flatnonzero(position < 0).tolist()}
+    return chunk, columns, position.tolist(), others
+
+
+def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
+    """Return the samples of one chunk, flown on the batch path (see the module's docstring)."""
+    chunk, columns, position, others = _flown(campaign, indices)
     paths = campaign.dispersion.paths
     results = []
     for i, index in enumerate(indices):
-        j = summary_at.get(i)
-        if j is None:  # invalid, failed or unusual: the per-sample path words it
-            results.append(run_sample(campaign, index))
+        j = position[i]
+        if j < 0:
+            results.append(others[i])
             continue
         row = {"sample": index, "status": "ok", "error": None, "stochastic_seed": chunk.seeds[i],
                **dict(zip(paths, chunk.values[i].tolist()))}  # fmt: skip
         row.update({name: column[j] for name, column in columns.items()})
         results.append(SampleResult(row))
     return results
+
+
+def chunk_table(campaign: Campaign, indices: list[int], schema: pa.Schema) -> pa.Table:
+    """Return the samples.parquet rows of one chunk flown on the batch path: `run_chunk`'s
+    rows, made column by column (no row dicts)."""
+    chunk, columns, position, others = _flown(campaign, indices)
+    values = {"sample": list(indices), "status": ["ok"] * len(indices), "error": [None] * len(indices),
+              "stochastic_seed": list(chunk.seeds)}  # fmt: skip
+    values.update({path: chunk.values[:, k].tolist() for k, path in enumerate(campaign.dispersion.paths)})
+    for name, column in columns.items():
+        values[name] = [column[j] for j in position] if others else column
+    for i, result in others.items():
+        for name in schema.names:
+            values[name][i] = result.row.get(name)
+    return pa.Table.from_pydict({name: values[name] for name in schema.names}, schema=schema)

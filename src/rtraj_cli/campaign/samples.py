@@ -315,15 +315,13 @@ def run_chunk(campaign: Campaign, indices: list[int]) -> ChunkResult:
     On the batch path (`rtraj_cli.campaign.batch`) where it covers the campaign, else
     sample by sample: the same rows either way.
     """
-    results = None
+    schema = samples_schema(campaign.dispersion.paths, campaign.result_columns)
     if campaign.solver == "compiled":
         from rtraj_cli.campaign import batch
 
         if batch.batch_unsupported(campaign) is None:
-            results = batch.run_chunk(campaign, indices)
-    if results is None:
-        results = per_sample_chunk(campaign, indices)
-    schema = samples_schema(campaign.dispersion.paths, campaign.result_columns)
+            return ChunkResult(batch.chunk_table(campaign, indices, schema), [])
+    results = per_sample_chunk(campaign, indices)
     return ChunkResult(
         pa.Table.from_pylist([result.row for result in results], schema=schema),
         [(result.row["sample"], result.trajectory) for result in results if result.trajectory is not None],

@@ -168,7 +168,11 @@ class CampaignStore:
             write_atomic(path, lambda p, t=table: pq.write_table(t, p))
         table = chunk.table
         samples = table.column("sample").to_numpy()
-        write_atomic(self.parts / f"part-{int(samples.min()):08d}.parquet", lambda p: pq.write_table(table, p))
+        # a part is read back only by --resume: written plain (no compression, dictionaries or
+        # statistics), half the time of the defaults, for a file a tenth larger
+        write_atomic(self.parts / f"part-{int(samples.min()):08d}.parquet",
+                     lambda p: pq.write_table(table, p, compression="none", use_dictionary=False,
+                                              write_statistics=False))  # fmt: skip
         self._tables.append(table)
         self.done.update(samples.tolist())
         self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
