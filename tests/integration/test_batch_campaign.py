@@ -213,8 +213,10 @@ def test_a_sampled_key_equal_to_its_bound_is_screened_as_the_schema_does(tmp_pat
 
 
 def _montecarlo(config, out, n, workers, *extra):
+    """Return the command line of a compiled campaign; workers None: on a --scheduler in extra."""
+    parallel = ("--workers", str(workers)) if workers else ()
     return [sys.executable, "-m", "rtraj_cli", "montecarlo", str(config), "-n", str(n), "--seed", "3",
-            "--workers", str(workers), "-o", str(out), "-q", "--solver", "compiled", *extra]  # fmt: skip
+            *parallel, "-o", str(out), "-q", "--solver", "compiled", *extra]  # fmt: skip
 
 
 def test_a_batch_campaign_killed_and_resumed_gives_the_files_of_one_run(tmp_path):
@@ -239,3 +241,18 @@ def test_a_batch_campaign_killed_and_resumed_gives_the_files_of_one_run(tmp_path
     assert resumed.returncode == 0, resumed.stderr
     for name in ("samples.parquet", "dispersion.json"):
         assert (out / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+
+
+@pytest.mark.slow
+def test_the_dask_path_flies_batch_chunks_to_the_files_of_one_process(tmp_path):
+    distributed = pytest.importorskip("distributed", reason="dask.distributed is an optional dependency")
+    raw = config_raw("spaceport.toml")
+    config = write_config(tmp_path, dict(raw, dispersion=dispersion_for(raw)), "campaign.toml")
+    n = 600
+    subprocess.run(_montecarlo(config, tmp_path / "one", n, 1), check=True, timeout=300)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        done = subprocess.run(_montecarlo(config, tmp_path / "dask", n, None, "--scheduler", cluster.scheduler_address),
+                              capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    for name in ("samples.parquet", "dispersion.json"):
+        assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "one" / name).read_bytes(), name
