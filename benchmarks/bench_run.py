@@ -1,16 +1,28 @@
-"""Wall time of `rtraj run configs/spaceport.toml` and of the solve alone.
+"""Start-up of `rtraj run configs/spaceport.toml -q` against its import floor, and the solve.
 
-Run:  python benchmarks/bench_run.py [--repeat N]
+Run:  python benchmarks/bench_run.py [--rounds N]
 
-The command is timed as a user meets it (a fresh interpreter each time, imports
-included); the solve (simulate: the flight, its characteristics and summary) in-process,
-after one warm-up.
-Targets (issue 2): the whole command under 1.5 s, the solve under 100 ms.
+The import floor of a command is what no change inside rtraj can take away: a fresh
+interpreter that imports exactly the modules other than rtraj's that the command ends up
+with in ``sys.modules`` (collected from a real run of it, imported in the order the run
+imported them) and ends as the command does, with ``os._exit`` once its output is flushed
+(cli/app.py ``main``). The command and its floor are timed alternately in each round, as a
+user meets them (a fresh process each time, imports included); the report gives the medians,
+the gap between them and the median of the per-round gaps. The solve (``simulate``: the
+flight, its characteristics and summary, on the reference engine) is timed in-process after
+one warm-up; it is part of the gap and no start-up work can shorten it.
+
+`rtraj --help`, `rtraj check` and `rtraj table` are timed the same way against their own
+floors; none of them needs a solver (tests/integration/test_startup_imports.py).
+
+Target (issue 14): `rtraj run configs/spaceport.toml -q` within 0.15 s of its floor.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
 import subprocess
 import sys
@@ -20,19 +32,94 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "spaceport.toml"
+TARGET_GAP_S = 0.15
+
+# Runs a command in this process as the console script does, then prints the modules it
+# loaded beyond those of a bare interpreter, in the order they were loaded (sys.modules
+# keeps insertion order, and a module is inserted as its import starts).
+_COLLECT = """
+import json, sys
+before = set(sys.modules)
+from rtraj_cli.cli.app import app
+try:
+    app({args!r}, standalone_mode=False)
+except SystemExit as done:
+    assert not done.code, done.code
+names = [name for name in list(sys.modules) if name not in before
+         and name.split(".")[0] != "rtraj_cli" and sys.modules[name] is not None]
+print("\\n@@" + json.dumps(names))
+"""
+
+# The floor: the same modules, in the same order, then the command's way out.
+_FLOOR = """
+import importlib, os, sys
+for name in {names!r}:
+    importlib.import_module(name)
+sys.stdout.flush()
+os._exit(0)
+"""
+
+# The floor's check run: which of the listed modules it did not load (a module that a
+# package inserts under another name cannot be imported by it) and how many more it loaded.
+_FLOOR_CHECK = """
+import importlib, json, sys
+before = set(sys.modules)
+failed = []
+for name in {names!r}:
+    try:
+        importlib.import_module(name)
+    except ImportError:
+        failed.append(name)
+missing = [n for n in {names!r} if n not in sys.modules]
+extra = [n for n in sys.modules if n not in before and n not in set({names!r})]
+print(json.dumps({{"failed": failed, "missing": missing, "extra": len(extra)}}))
+"""
 
 
-def time_command(repeat: int) -> list[float]:
-    times = []
-    with tempfile.TemporaryDirectory() as out:
-        for _ in range(repeat):
-            started = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "rtraj_cli", "run", str(CONFIG), "-o", out, "-q"], check=True)
-            times.append(time.perf_counter() - started)
-    return times
+def rtraj_command() -> list[str]:
+    """Return the argv that starts rtraj as a user does: the console script beside this Python."""
+    script = Path(sys.executable).with_name("rtraj")
+    return [str(script)] if script.is_file() else [sys.executable, "-m", "rtraj_cli"]
+
+
+def floor_modules(args: list[str]) -> list[str]:
+    """Return the modules other than rtraj's that ``rtraj ARGS`` loads, in load order."""
+    code = _COLLECT.format(args=args)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    return json.loads(out.stdout.rsplit("\n@@", 1)[1])
+
+
+def check_floor(names: list[str]) -> dict:
+    """Return what the floor's interpreter failed to import, missed, and loaded beyond the list."""
+    code = _FLOOR_CHECK.format(names=names)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    return json.loads(out.stdout)
+
+
+def wall(argv: list[str]) -> float:
+    """Return the wall time [s] of one process, from its start to its exit."""
+    started = time.perf_counter()
+    subprocess.run(argv, check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - started
+
+
+def time_against_floor(args: list[str], rounds: int) -> dict:
+    """Return the wall times [s] of ``rtraj ARGS`` and of its floor, timed alternately."""
+    names = floor_modules(args)
+    check = check_floor(names)
+    floor_argv = [sys.executable, "-c", _FLOOR.format(names=[n for n in names if n not in check["failed"]])]
+    command_argv = [*rtraj_command(), *args]
+    wall(floor_argv), wall(command_argv)  # warm the file cache for both
+    floors, commands = [], []
+    for i in range(rounds):
+        pair = [(floors, floor_argv), (commands, command_argv)]
+        for times, argv in pair if i % 2 == 0 else pair[::-1]:  # neither always goes first
+            times.append(wall(argv))
+    return {"floor": floors, "command": commands, "modules": len(names), "check": check}
 
 
 def time_solve(repeat: int) -> list[float]:
+    """Return the in-process wall times [s] of the reference solve of the spaceport flight."""
     from rtraj_cli.flight.simulate import simulate
     from rtraj_cli.vehicle.config_files import load_config
     from rtraj_cli.vehicle.model import build_model
@@ -47,16 +134,43 @@ def time_solve(repeat: int) -> list[float]:
     return solve
 
 
-def report(name: str, values: list[float]) -> None:
-    print(f"{name:<40} median {statistics.median(values) * 1000:8.1f} ms   min {min(values) * 1000:8.1f} ms   (n={len(values)})")
+def ms(value: float) -> str:
+    return f"{value * 1000:7.1f} ms"
+
+
+def report(name: str, timing: dict) -> float:
+    """Print the medians, the gap and the per-round gap of one command; return the gap [s]."""
+    floor, command = statistics.median(timing["floor"]), statistics.median(timing["command"])
+    paired = statistics.median(c - f for c, f in zip(timing["command"], timing["floor"]))
+    check = timing["check"]
+    print(f"{name}")
+    print(f"  floor   median {ms(floor)}  min {ms(min(timing['floor']))}  ({timing['modules']} modules"
+          f"{', not importable by name: ' + ' '.join(check['failed']) if check['failed'] else ''}"
+          f"{', missing ' + str(len(check['missing'])) if check['missing'] else ''}, {check['extra']} more loaded)")
+    print(f"  command median {ms(command)}  min {ms(min(timing['command']))}")
+    print(f"  gap     {ms(command - floor)}  (median of the per-round gaps {ms(paired)}, n={len(timing['floor'])})")
+    return command - floor
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=10)
+    parser.add_argument("--rounds", type=int, default=11)
+    parser.add_argument("--solve-repeat", type=int, default=10)
     args = parser.parse_args()
-    report("solve (simulate)", time_solve(args.repeat))
-    report("rtraj run configs/spaceport.toml", time_command(args.repeat))
+    os.environ.setdefault("COLUMNS", "100")  # rich's tables the same width in every process
+    with tempfile.TemporaryDirectory() as out:
+        run = ["run", str(CONFIG), "-o", out, "-q"]
+        timings = {"rtraj run configs/spaceport.toml -q": time_against_floor(run, args.rounds)}
+        timings["rtraj --help"] = time_against_floor(["--help"], args.rounds)
+        timings["rtraj check configs/spaceport.toml"] = time_against_floor(["check", str(CONFIG)], args.rounds)
+        timings["rtraj table RESULTS"] = time_against_floor(["table", out], args.rounds)
+    solve = time_solve(args.solve_repeat)
+    gaps = {name: report(name, timing) for name, timing in timings.items()}
+    print(f"solve (simulate, in-process)  median {ms(statistics.median(solve))}  min {ms(min(solve))}  (n={len(solve)})")
+    gap = gaps["rtraj run configs/spaceport.toml -q"]
+    verdict = "within" if gap <= TARGET_GAP_S else "NOT within"
+    print(f"rtraj run -q: gap {ms(gap)}, {verdict} the {TARGET_GAP_S:.2f} s target; "
+          f"beyond the solve {ms(gap - statistics.median(solve))}")
 
 
 if __name__ == "__main__":
