@@ -33,6 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "spaceport.toml"
 TARGET_GAP_S = 0.15
+ENV = dict(os.environ)  # of every process timed (main sets the bytecode cache)
 
 # Runs a command in this process as the console script does, then prints the modules it
 # loaded beyond those of a bare interpreter, in the order they were loaded (sys.modules
@@ -85,21 +86,21 @@ def rtraj_command() -> list[str]:
 def floor_modules(args: list[str]) -> list[str]:
     """Return the modules other than rtraj's that ``rtraj ARGS`` loads, in load order."""
     code = _COLLECT.format(args=args)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT, env=ENV)
     return json.loads(out.stdout.rsplit("\n@@", 1)[1])
 
 
 def check_floor(names: list[str]) -> dict:
     """Return what the floor's interpreter failed to import, missed, and loaded beyond the list."""
     code = _FLOOR_CHECK.format(names=names)
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT, env=ENV)
     return json.loads(out.stdout)
 
 
 def wall(argv: list[str]) -> float:
     """Return the wall time [s] of one process, from its start to its exit."""
     started = time.perf_counter()
-    subprocess.run(argv, check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+    subprocess.run(argv, check=True, cwd=ROOT, env=ENV, stdout=subprocess.DEVNULL)
     return time.perf_counter() - started
 
 
@@ -156,9 +157,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=11)
     parser.add_argument("--solve-repeat", type=int, default=10)
+    parser.add_argument("--no-bytecode", action="store_true",
+                        help="keep PYTHONDONTWRITEBYTECODE and the bytecode cache as the environment has them")
     args = parser.parse_args()
-    os.environ.setdefault("COLUMNS", "100")  # rich's tables the same width in every process
-    with tempfile.TemporaryDirectory() as out:
+    ENV.setdefault("COLUMNS", "100")  # rich's tables the same width in every process
+    with tempfile.TemporaryDirectory() as out, tempfile.TemporaryDirectory() as cache:
+        if not args.no_bytecode:
+            ENV.pop("PYTHONDONTWRITEBYTECODE", None)
+            ENV["PYTHONPYCACHEPREFIX"] = cache
+        print(f"bytecode: {'as the environment has it' if args.no_bytecode else 'cached (' + cache + ')'}")
         run = ["run", str(CONFIG), "-o", out, "-q"]
         timings = {"rtraj run configs/spaceport.toml -q": time_against_floor(run, args.rounds)}
         timings["rtraj --help"] = time_against_floor(["--help"], args.rounds)

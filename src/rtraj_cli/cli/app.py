@@ -3,34 +3,103 @@
 from __future__ import annotations
 
 import contextlib
+import importlib
 import json
 import math
 import os
 import signal
 import sys
 import time
+from collections.abc import Iterator, MutableMapping
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.table import Table
 from typer.core import TyperGroup
 
 from rtraj_cli import __version__
-from rtraj_cli.cli.compare import register as register_compare_command
 from rtraj_cli.cli.console import DEBUG, reports_errors, say, stderr, warn
 from rtraj_cli.cli.display import print_plot_index, print_table, show_after_run, stage_run_plots
-from rtraj_cli.cli.display import register as register_display_commands
-from rtraj_cli.cli.export import register as register_export_command
-from rtraj_cli.cli.montecarlo import register as register_montecarlo_command
-from rtraj_cli.cli.motor import register as register_motor_command
 from rtraj_cli.cli.report import REPORT_HELP, report_after_run
-from rtraj_cli.cli.report import register as register_report_command
-from rtraj_cli.cli.wind import register as register_wind_command
 from rtraj_cli.errors import FlightError, InputError
 
 # click's exception classes, from the click that typer runs on (a vendored copy in recent typer)
 _ClickException = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+
+# Every command, in the order `rtraj --help` lists them, and the module whose register()
+# adds it to a typer app. A command is made into a click command, and its module imported,
+# only when it is looked up (run, or listed by --help): making all eleven took 13 ms of
+# every start, and importing their modules 8 ms more (benchmarks/bench_run.py).
+COMMANDS = {
+    "run": "rtraj_cli.cli.app",
+    "check": "rtraj_cli.cli.app",
+    "atmosphere": "rtraj_cli.cli.app",
+    "table": "rtraj_cli.cli.display",
+    "plot": "rtraj_cli.cli.display",
+    "compare": "rtraj_cli.cli.compare",
+    "montecarlo": "rtraj_cli.cli.montecarlo",
+    "motor": "rtraj_cli.cli.motor",
+    "wind": "rtraj_cli.cli.wind",
+    "export": "rtraj_cli.cli.export",
+    "report": "rtraj_cli.cli.report",
+}
+# the settings of the rtraj app, which typer passes on to the commands it makes
+_TYPER_SETTINGS = {"add_completion": False, "rich_markup_mode": None}  # markup: see `app` below
+
+
+def _command_name(info) -> str:
+    return info.name or info.callback.__name__.replace("_", "-")
+
+
+def make_command(name: str):
+    """Return the click command of one rtraj command, made from its module's register()."""
+    registry = typer.Typer(**_TYPER_SETTINGS)
+    importlib.import_module(COMMANDS[name]).register(registry)
+    alone = typer.Typer(**_TYPER_SETTINGS)  # an app of one command: typer makes just that one
+    alone.registered_commands.append(next(i for i in registry.registered_commands if _command_name(i) == name))
+    return typer.main.get_command(alone)
+
+
+class _LazyCommands(MutableMapping):
+    """The group's commands by name, each made when first looked up (``COMMANDS``).
+
+    Commands registered on the app itself (as some tests do) come first, in place of their
+    namesakes; the names come in COMMANDS' order, then any others.
+    """
+
+    def __init__(self, made: MutableMapping):
+        self._made = dict(made)
+        self._removed: set[str] = set()
+
+    def _names(self) -> list[str]:
+        names = [*COMMANDS, *(name for name in self._made if name not in COMMANDS)]
+        return [name for name in names if name not in self._removed]
+
+    def __getitem__(self, name: str):
+        if name in self._removed or (name not in self._made and name not in COMMANDS):
+            raise KeyError(name)
+        if name not in self._made:
+            self._made[name] = make_command(name)
+        return self._made[name]
+
+    def __setitem__(self, name: str, command) -> None:
+        self._removed.discard(name)
+        self._made[name] = command
+
+    def __delitem__(self, name: str) -> None:
+        if name not in self:
+            raise KeyError(name)
+        self._made.pop(name, None)
+        self._removed.add(name)
+
+    def __contains__(self, name) -> bool:  # without making the command
+        return name in self._names()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names())
+
+    def __len__(self) -> int:
+        return len(self._names())
 
 
 class _OneLineErrors(TyperGroup):
@@ -38,7 +107,15 @@ class _OneLineErrors(TyperGroup):
 
     typer draws such errors in a box over several lines; scripts and the spec notes (§3)
     expect ``rtraj: error: ...`` on stderr and exit status 2, as for every other bad input.
+    Its commands are made when looked up (``COMMANDS``).
     """
+
+    def __init__(self, **attrs):
+        super().__init__(**attrs)
+        self.commands = _LazyCommands(self.commands)
+
+    def list_commands(self, ctx) -> list[str]:
+        return list(self.commands)  # names only: typer's own would make every command
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         try:
@@ -66,10 +143,10 @@ class _OneLineErrors(TyperGroup):
 
 app = typer.Typer(
     cls=_OneLineErrors,
-    add_completion=False,
     no_args_is_help=True,
-    # help text as written: rich markup would drop "[m]" and "[default: ...]" from it
-    rich_markup_mode=None,
+    # rich_markup_mode None: help text as written, rich markup would drop "[m]" and
+    # "[default: ...]" from it
+    **_TYPER_SETTINGS,
     help="Two-stage rocket trajectory simulation (3-DOF, seven flight sequences) from TOML configurations.",
 )
 def _version(value: bool):
@@ -106,7 +183,6 @@ def integration_progress(enabled: bool):
         yield progress
 
 
-@app.command()
 @reports_errors
 def run(
     config: Annotated[Path, typer.Argument(help="TOML configuration file.")],
@@ -210,7 +286,6 @@ def run(
         )
 
 
-@app.command()
 @reports_errors
 def check(
     config: Annotated[Path, typer.Argument(help="TOML configuration file.")],
@@ -282,7 +357,6 @@ def _altitudes(at: str | None, start: float, stop: float, step: float) -> list[f
     return ladder(start, stop, step, ("--from", "--to", "--step"))
 
 
-@app.command()
 @reports_errors
 def atmosphere(
     at: Annotated[str | None, typer.Option("--at", help="Comma-separated altitudes above sea level [m].")] = None,
@@ -294,6 +368,8 @@ def atmosphere(
     csv: Annotated[Path | None, typer.Option("--csv", help="Write a CSV file instead of a table.")] = None,
 ):
     """The model atmosphere and gravity (the seed's atmos) at geometric altitudes above sea level."""
+    from rich.table import Table
+
     from rtraj_cli.io.output_paths import check_output_file
     from rtraj_cli.io.results import write_atomic
     from rtraj_cli.physics.atmosphere import air_properties
@@ -328,13 +404,12 @@ def atmosphere(
     print_table(table)
 
 
-register_display_commands(app)
-register_compare_command(app)
-register_montecarlo_command(app)
-register_motor_command(app)
-register_wind_command(app)
-register_export_command(app)
-register_report_command(app)
+def register(app: typer.Typer) -> None:
+    """Add the ``run``, ``check`` and ``atmosphere`` commands to a typer app (once)."""
+    present = {_command_name(info) for info in app.registered_commands}
+    for name, command in (("run", run), ("check", check), ("atmosphere", atmosphere)):
+        if name not in present:
+            app.command(name)(command)
 
 
 def _terminate(signum, frame):

@@ -13,7 +13,6 @@ from typing import Annotated
 import typer
 
 from rtraj_cli.cli.console import reports_errors, say
-from rtraj_cli.cli.export import write_text_output
 
 COMMAND_NAME = "report"
 REPORT_HELP = "Also write RESULTS/report.html, the one-file HTML report (rtraj report)."
@@ -21,6 +20,8 @@ REPORT_HELP = "Also write RESULTS/report.html, the one-file HTML report (rtraj r
 
 def write_report(results: Path, output: Path | None = None) -> Path:
     """Write the HTML report of a result directory (atomically); return its path."""
+    # here, not at the top: rtraj run imports this module and needs no export code
+    from rtraj_cli.cli.export import write_text_output
     from rtraj_cli.io.results import REPORT_FILE
     from rtraj_cli.present.report import report_html
 

@@ -1,0 +1,91 @@
+"""What a command imports at start-up (issue 14): only what its path needs.
+
+`rtraj --help`, `rtraj check` and `rtraj table` need no solver; `rtraj run` needs none of
+the other commands' modules. Each command runs in a fresh interpreter (``python -c``), in
+its process as the console script runs it, and the modules it left in ``sys.modules`` are
+read after it; the timings are benchmarks/bench_run.py's.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import SPACEPORT
+
+SOLVER_MODULES = ("scipy.integrate", "numba", "rtraj_cli.flight.scipy_engine", "rtraj_cli.flight.kernel",
+                  "rtraj_cli.flight.simulate", "rtraj_cli.flight.driver")  # fmt: skip
+
+# main() ends with os._exit, after which nothing could be read: run the app as main() does,
+# without it, and print its exit status and modules after a marker line.
+_RUN = """
+import json, sys
+from rtraj_cli.cli.app import app
+try:
+    app({args!r}, prog_name="rtraj")
+except SystemExit as done:
+    status = done.code or 0
+print("\\n@@" + json.dumps({{"status": status, "modules": sorted(sys.modules)}}))
+"""
+
+
+def run_in_fresh_process(*args) -> tuple[int, str, set[str]]:
+    """Return the exit status, the output before the marker and the modules loaded of ``rtraj ARGS``."""
+    code = _RUN.format(args=[str(a) for a in args])
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    output, report = done.stdout.rsplit("\n@@", 1)
+    found = json.loads(report)
+    return found["status"], output, set(found["modules"])
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    """The spaceport flight's results (rtraj run -q in a fresh process) and the modules it loaded."""
+    out = tmp_path_factory.mktemp("startup") / "spaceport"
+    status, _, modules = run_in_fresh_process("run", SPACEPORT, "-q", "-o", out)
+    assert status == 0
+    return out, modules
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (("--help",), "Commands:"),
+        (("check", SPACEPORT), f"{SPACEPORT}: valid"),
+        (("table", "RESULTS"), "apogee"),
+        (("table", "RESULTS", "--events"), "touchdown"),
+    ],
+)
+def test_help_check_and_table_import_no_solver(results, args, expected):
+    args = [results[0] if arg == "RESULTS" else arg for arg in args]
+    status, output, modules = run_in_fresh_process(*args)
+    assert status == 0, output
+    assert expected in output
+    assert sorted(modules.intersection(SOLVER_MODULES)) == []
+
+
+def test_run_imports_the_solver_but_no_other_command(results):
+    """Commands are made when looked up: `rtraj run` loads none of the other commands' code."""
+    directory, modules = results
+    assert (directory / "trajectory.parquet").is_file()
+    assert {"scipy.integrate", "rtraj_cli.flight.scipy_engine"} <= modules  # the reference path ran
+    others = ("rtraj_cli.cli.compare", "rtraj_cli.cli.montecarlo", "rtraj_cli.cli.motor", "rtraj_cli.cli.wind",
+              "rtraj_cli.cli.export", "rtraj_cli.analysis", "rtraj_cli.campaign", "numba", "matplotlib")  # fmt: skip
+    assert sorted(modules.intersection(others)) == []
+
+
+def test_help_lists_every_command_in_order_with_its_summary():
+    """--help makes every command: the list is COMMANDS', each with its docstring's first words."""
+    from rtraj_cli.cli.app import COMMANDS, make_command
+
+    status, output, _ = run_in_fresh_process("--help")
+    assert status == 0
+    listed = [line.split()[0] for line in output.split("Commands:\n", 1)[1].splitlines() if line.strip()]
+    assert listed == list(COMMANDS)
+    for name in COMMANDS:
+        summary = make_command(name).help.split()[:3]
+        line = next(line for line in output.splitlines() if line.split()[:1] == [name])
+        assert line.split()[1:4] == summary, line
