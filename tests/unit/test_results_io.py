@@ -45,3 +45,25 @@ def test_written_files_follow_the_umask_not_mkstemps_private_mode(tmp_path):
     finally:
         os.umask(old)
     assert (tmp_path / "x.txt").stat().st_mode & 0o777 == 0o644
+
+
+def test_parquet_floats_are_written_plain_and_read_back_bit_for_bit(tmp_path):
+    """write_parquet: float columns without a dictionary page (their values hardly repeat:
+    it cost most of a trajectory's write), the others dictionary-encoded; values, types,
+    units and metadata as given."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    from rtraj_cli.io.results import arrow_table, write_parquet
+
+    rng = np.random.default_rng(1)
+    columns = {"t": rng.random(500), "seq": np.repeat(np.arange(1, 6, dtype=np.int8), 100),
+               "name": np.array(["launch", "apogee"] * 250)}  # fmt: skip
+    table = arrow_table(columns, {"t": "s", "seq": "1", "name": ""}, {"rtraj_version": "x"})
+    write_parquet(table, tmp_path / "t.parquet")
+    back = pq.read_table(tmp_path / "t.parquet")
+    assert back.equals(table) and back.schema.metadata[b"rtraj_version"] == b"x"
+    assert back.schema.field("t").metadata == {b"unit": b"s"}
+    chunks = pq.read_metadata(tmp_path / "t.parquet").row_group(0)
+    dictionary = {chunks.column(i).path_in_schema: chunks.column(i).has_dictionary_page for i in range(3)}
+    assert dictionary == {"t": False, "seq": True, "name": True}

@@ -97,6 +97,18 @@ def arrow_table(columns: dict, units: dict[str, str], metadata: dict[str, str]) 
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
+def write_parquet(table: pa.Table, path: Path) -> None:
+    """Write a table as Parquet, dictionary-encoding only its columns that are not floats.
+
+    A trajectory's floats hardly repeat: encoding them by dictionary, pyarrow's default,
+    took three quarters of the spaceport trajectory's write (12 of 15 ms) and made the file
+    larger (2.36 MB, 2.03 MB without). The sequence and body numbers and the event names
+    repeat, and stay encoded so.
+    """
+    encoded = [field.name for field in table.schema if not pa.types.is_floating(field.type)]
+    pq.write_table(table, path, use_dictionary=encoded)
+
+
 def write_results(outdir: Path, results: FlightResults, config: dict) -> list[Path]:
     """Write trajectory.parquet, events.parquet, summary.json and config.toml; return their paths."""
     config_toml = tomli_w.dumps(config)
@@ -104,8 +116,8 @@ def write_results(outdir: Path, results: FlightResults, config: dict) -> list[Pa
     trajectory = arrow_table(results.trajectory, TRAJECTORY_UNITS, metadata)
     events = arrow_table(results.events, EVENT_UNITS, metadata)
     outputs = {
-        TRAJECTORY_FILE: lambda p: pq.write_table(trajectory, p),
-        EVENTS_FILE: lambda p: pq.write_table(events, p),
+        TRAJECTORY_FILE: lambda p: write_parquet(trajectory, p),
+        EVENTS_FILE: lambda p: write_parquet(events, p),
         SUMMARY_FILE: lambda p: p.write_text(json.dumps(results.summary, indent=2) + "\n"),
         CONFIG_FILE: lambda p: p.write_text(config_toml),
     }
