@@ -8,3 +8,9 @@ import os
 # value the user set is kept.
 for _variable in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_variable, "1")
+
+# pydantic looks for plugins, reading the entry points of every installed package, when it
+# builds its first validator: 2-3 ms of every command, for plugins (validation tracing)
+# that nothing in rtraj's configuration wants. typer switches them off for its own
+# parameters the same way. A value the user set is kept.
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")

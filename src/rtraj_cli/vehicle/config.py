@@ -12,12 +12,13 @@ means the same two-stage flight. Reading files and ``--set`` overrides are in
 `rtraj_cli.vehicle.config_files`.
 """
 
-from __future__ import annotations
+# No `from __future__ import annotations` here: pydantic would evaluate every field's
+# annotation from its text again (1 ms of every start).
 
 import re
 from typing import Any
 
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from rtraj_cli.vehicle.sections import (
     DisplaySettings,
@@ -38,10 +39,14 @@ MAX_STAGES = 5
 class Config(Section):
     """A whole rtraj configuration: the seed's args struct."""
 
+    model_config = ConfigDict(defer_build=False)  # made at import: every command validates one
+
     title: str = ""
-    solver: SolverSettings = SolverSettings()
-    display: DisplaySettings = DisplaySettings()
-    stochastics: StochasticSettings = StochasticSettings()
+    # A table left out is its defaults, made without validating them (they are valid), so
+    # that the tables' own validators are not made (Section's defer_build).
+    solver: SolverSettings = Field(default_factory=SolverSettings.model_construct)
+    display: DisplaySettings = Field(default_factory=DisplaySettings.model_construct)
+    stochastics: StochasticSettings = Field(default_factory=StochasticSettings.model_construct)
     launch_site: LaunchSite
     stages: list[Stage] | None = None  # [[stages]], bottom stage first
     stage1: Stage | None = None  # or the seed's form: [stage1], [stage2], [staging]
@@ -49,7 +54,7 @@ class Config(Section):
     staging: Staging | None = None
     recovery: Recovery
     initial_conditions: InitialConditions
-    wind: Wind = Wind()
+    wind: Wind = Field(default_factory=Wind.model_construct)
     # `rtraj montecarlo`'s [dispersion] table, validated by rtraj_cli.vehicle.dispersion; a
     # single flight ignores it.
     dispersion: dict[str, Any] = Field(default_factory=dict)
@@ -77,7 +82,7 @@ class Config(Section):
         return data
 
     @model_validator(mode="after")
-    def _check_stack(self) -> Config:
+    def _check_stack(self) -> "Config":
         stages = self.stage_tables
         seed_form = self.stages is None
         for k, stage in enumerate(stages):

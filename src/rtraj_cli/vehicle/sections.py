@@ -5,7 +5,8 @@ converts it to SI once, at validation. The whole configuration, which holds thes
 is `rtraj_cli.vehicle.config.Config`.
 """
 
-from __future__ import annotations
+# No `from __future__ import annotations` here: pydantic would evaluate every field's
+# annotation from its text again (1 ms of every start).
 
 import math
 from typing import Any, ClassVar, Literal
@@ -66,7 +67,10 @@ class Section(BaseModel):
     ``true`` as 1).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    # defer_build: a table's validator is made when it is first used on its own; a whole
+    # configuration is validated by Config's, which holds them all (their own took 2 ms
+    # of every start to make, for nothing)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, defer_build=True)
 
     # quantity base name -> accepted unit suffixes (the first is the stored, SI one)
     quantities: ClassVar[dict[str, dict]] = {}
@@ -153,7 +157,7 @@ class DisplaySettings(Section):
     progress: bool = False
 
     @model_validator(mode="after")
-    def _check_ranges(self) -> DisplaySettings:
+    def _check_ranges(self) -> "DisplaySettings":
         for key in ("table_sequences", "plot_sequences"):
             try:
                 parse_sequence_range(getattr(self, key))
@@ -236,7 +240,7 @@ class Recovery(Section):
     main_lag_s: float = Field(0.0, ge=0)
 
     @model_validator(mode="after")
-    def _check_canopies(self) -> Recovery:
+    def _check_canopies(self) -> "Recovery":
         for canopy in ("drogue", "main"):
             if getattr(self, f"{canopy}_diameter_m") is not None and getattr(self, f"{canopy}_cd_area_m2") is not None:
                 raise ValueError(f"give the {canopy} by {canopy}_diameter or by {canopy}_cd_area, not both")
@@ -297,7 +301,7 @@ class Wind(Section):
         return None if value is None else value % 360.0
 
     @model_validator(mode="after")
-    def _check_model(self) -> Wind:
+    def _check_model(self) -> "Wind":
         if self.model == "none":
             return self  # the other keys are ignored: --set wind.model=none switches a wind off
         used = WIND_KEYS[self.model]
@@ -379,7 +383,7 @@ class Stage(Section):
     recovery: Recovery | None = None
 
     @model_validator(mode="after")
-    def _check_masses(self) -> Stage:
+    def _check_masses(self) -> "Stage":
         if self.propellant_mass_kg >= self.initial_mass_kg:
             raise ValueError(
                 f"propellant_mass ({self.propellant_mass_kg:g} kg) must be less than "
