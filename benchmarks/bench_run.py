@@ -9,8 +9,10 @@ imported them) and ends as the command does, with ``os._exit`` once its output i
 (cli/app.py ``main``). The command and its floor are timed alternately in each round, as a
 user meets them (a fresh process each time, imports included); the report gives the medians,
 the gap between them and the median of the per-round gaps. The solve (``simulate``: the
-flight, its characteristics and summary, on the reference engine) is timed in-process after
-one warm-up; it is part of the gap and no start-up work can shorten it.
+flight, its characteristics and summary, on the reference engine) is part of the gap and no
+start-up work can shorten it: it is read from each timed run's summary.json (its
+``solver.wall_time_s``), which gives the rest of the gap run by run, and timed in this
+process after one warm-up.
 
 `rtraj --help`, `rtraj check` and `rtraj table` are timed the same way against their own
 floors; none of them needs a solver (tests/integration/test_startup_imports.py).
@@ -104,19 +106,25 @@ def wall(argv: list[str]) -> float:
     return time.perf_counter() - started
 
 
-def time_against_floor(args: list[str], rounds: int) -> dict:
-    """Return the wall times [s] of ``rtraj ARGS`` and of its floor, timed alternately."""
+def time_against_floor(args: list[str], rounds: int, summary: Path | None = None) -> dict:
+    """Return the wall times [s] of ``rtraj ARGS`` and of its floor, timed alternately.
+
+    summary : the summary.json the command writes; each run's solve time [s] is read from
+    it (``solver.wall_time_s``), so that the gap beyond the solve is that of the same run.
+    """
     names = floor_modules(args)
     check = check_floor(names)
     floor_argv = [sys.executable, "-c", _FLOOR.format(names=[n for n in names if n not in check["failed"]])]
     command_argv = [*rtraj_command(), *args]
     wall(floor_argv), wall(command_argv)  # warm the file cache for both
-    floors, commands = [], []
+    floors, commands, solves = [], [], []
     for i in range(rounds):
         pair = [(floors, floor_argv), (commands, command_argv)]
         for times, argv in pair if i % 2 == 0 else pair[::-1]:  # neither always goes first
             times.append(wall(argv))
-    return {"floor": floors, "command": commands, "modules": len(names), "check": check}
+        if summary is not None:
+            solves.append(json.loads(summary.read_text())["solver"]["wall_time_s"])
+    return {"floor": floors, "command": commands, "solve": solves, "modules": len(names), "check": check}
 
 
 def time_solve(repeat: int) -> list[float]:
@@ -150,6 +158,10 @@ def report(name: str, timing: dict) -> float:
           f"{', missing ' + str(len(check['missing'])) if check['missing'] else ''}, {check['extra']} more loaded)")
     print(f"  command median {ms(command)}  min {ms(min(timing['command']))}")
     print(f"  gap     {ms(command - floor)}  (median of the per-round gaps {ms(paired)}, n={len(timing['floor'])})")
+    if timing["solve"]:
+        solve = statistics.median(timing["solve"])
+        beyond = statistics.median(c - f - s for c, f, s in zip(timing["command"], timing["floor"], timing["solve"]))
+        print(f"  of it the solve, in the command's summary.json: median {ms(solve)}; the rest, per round: median {ms(beyond)}")
     return command - floor
 
 
@@ -167,17 +179,16 @@ def main() -> None:
             ENV["PYTHONPYCACHEPREFIX"] = cache
         print(f"bytecode: {'as the environment has it' if args.no_bytecode else 'cached (' + cache + ')'}")
         run = ["run", str(CONFIG), "-o", out, "-q"]
-        timings = {"rtraj run configs/spaceport.toml -q": time_against_floor(run, args.rounds)}
+        timings = {"rtraj run configs/spaceport.toml -q": time_against_floor(run, args.rounds, Path(out) / "summary.json")}
         timings["rtraj --help"] = time_against_floor(["--help"], args.rounds)
         timings["rtraj check configs/spaceport.toml"] = time_against_floor(["check", str(CONFIG)], args.rounds)
         timings["rtraj table RESULTS"] = time_against_floor(["table", out], args.rounds)
     solve = time_solve(args.solve_repeat)
     gaps = {name: report(name, timing) for name, timing in timings.items()}
-    print(f"solve (simulate, in-process)  median {ms(statistics.median(solve))}  min {ms(min(solve))}  (n={len(solve)})")
+    print(f"solve (simulate, in this process)  median {ms(statistics.median(solve))}  min {ms(min(solve))}  (n={len(solve)})")
     gap = gaps["rtraj run configs/spaceport.toml -q"]
     verdict = "within" if gap <= TARGET_GAP_S else "NOT within"
-    print(f"rtraj run -q: gap {ms(gap)}, {verdict} the {TARGET_GAP_S:.2f} s target; "
-          f"beyond the solve {ms(gap - statistics.median(solve))}")
+    print(f"rtraj run -q: gap {ms(gap)}, {verdict} the {TARGET_GAP_S:.2f} s target")
 
 
 if __name__ == "__main__":
