@@ -68,12 +68,14 @@ def test_help_check_and_table_import_no_solver(results, args, expected):
 
 
 def test_run_imports_the_solver_but_no_other_command(results):
-    """Commands are made when looked up: `rtraj run` loads none of the other commands' code."""
+    """Commands are made when looked up: `rtraj run -q` loads none of the other commands' code,
+    nor the tables it does not show, nor dateutil (which pyarrow loads to convert a list)."""
     directory, modules = results
     assert (directory / "trajectory.parquet").is_file()
     assert {"scipy.integrate", "rtraj_cli.flight.scipy_engine"} <= modules  # the reference path ran
     others = ("rtraj_cli.cli.compare", "rtraj_cli.cli.montecarlo", "rtraj_cli.cli.motor", "rtraj_cli.cli.wind",
-              "rtraj_cli.cli.export", "rtraj_cli.analysis", "rtraj_cli.campaign", "numba", "matplotlib")  # fmt: skip
+              "rtraj_cli.cli.export", "rtraj_cli.analysis", "rtraj_cli.campaign", "rtraj_cli.present.run_tables",
+              "numba", "matplotlib", "dateutil")  # fmt: skip
     assert sorted(modules.intersection(others)) == []
 
 

@@ -217,7 +217,6 @@ def run(
     from rtraj_cli.io.output_paths import check_output_dir
     from rtraj_cli.io.result_sets import ResultSet
     from rtraj_cli.io.results import PLOTS_DIR, RUN_SET, write_results
-    from rtraj_cli.present.run_tables import summary_tables
     from rtraj_cli.vehicle.config_files import config_to_dict, load_config
     from rtraj_cli.vehicle.model import build_model
 
@@ -274,6 +273,8 @@ def run(
     tables_only = display.model_copy(update={"plots": False})
     if as_json or quiet:
         return
+    from rtraj_cli.present.run_tables import summary_tables  # only to show the tables
+
     for summary_table in summary_tables(results.summary, results.events):
         print_table(summary_table)
     show_after_run(target, tables_only, quiet=False)

@@ -88,9 +88,14 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
 
 
 def arrow_table(columns: dict, units: dict[str, str], metadata: dict[str, str]) -> pa.Table:
+    """Return the columns as an Arrow table, each field with its unit in its metadata."""
     fields, arrays = [], []
     for name, unit in units.items():
-        array = pa.array(columns[name])
+        values = columns[name]
+        # a list through numpy: the same Arrow type, and pyarrow converting a Python list
+        # tries to import pandas and imports dateutil (1 ms of rtraj run); an empty list
+        # stays a list, Arrow's null type
+        array = pa.array(np.asarray(values) if isinstance(values, list) and values else values)
         fields.append(pa.field(name, array.type, metadata={"unit": unit}))
         arrays.append(array)
     schema = pa.schema(fields, metadata=metadata)
