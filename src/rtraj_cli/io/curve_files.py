@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import csv
 import re
-import xml.parsers.expat as expat
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -378,6 +377,8 @@ class _RseEngine:
 
 def _rse_engines(text: str, source: str) -> list[_RseEngine]:
     """Return the ``<engine>`` elements of a RockSim text with their ``<eng-data>`` points."""
+    import xml.parsers.expat as expat  # here: a RockSim file is the only XML rtraj reads
+
     engines: list[_RseEngine] = []
     path: list[str] = []
     parser = expat.ParserCreate()
