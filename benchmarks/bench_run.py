@@ -5,8 +5,9 @@ Run:  python benchmarks/bench_run.py [--rounds N]
 The import floor of a command is what no change inside rtraj can take away: a fresh
 interpreter that imports exactly the modules other than rtraj's that the command ends up
 with in ``sys.modules`` (collected from a real run of it, imported in the order the run
-imported them) and ends as the command does, with ``os._exit`` once its output is flushed
-(cli/app.py ``main``). The command and its floor are timed alternately in each round, as a
+imported them; those after rtraj_cli.cli.app's with the garbage collector paused, as rtraj
+imports them, see _FLOOR) and ends as the command does, with ``os._exit`` once its output
+is flushed (cli/app.py ``main``). The command and its floor are timed alternately in each round, as a
 user meets them (a fresh process each time, imports included); the report gives the medians,
 the gap between them and the median of the per-round gaps. The solve (``simulate``: the
 flight, its characteristics and summary, on the reference engine) is part of the gap and no
@@ -44,20 +45,29 @@ _COLLECT = """
 import json, sys
 before = set(sys.modules)
 from rtraj_cli.cli.app import app
+with_app = set(sys.modules)
 try:
     app({args!r}, standalone_mode=False)
 except SystemExit as done:
     assert not done.code, done.code
 names = [name for name in list(sys.modules) if name not in before
          and name.split(".")[0] != "rtraj_cli" and sys.modules[name] is not None]
-print("\\n@@" + json.dumps(names))
+print("\\n@@" + json.dumps([names, sum(name in with_app for name in names)]))
 """
 
-# The floor: the same modules, in the same order, then the command's way out.
+# The floor: the same modules, in the same order, then the command's way out. Those that
+# come after rtraj_cli.cli.app's are imported with the garbage collector paused and then
+# frozen, as rtraj's commands import their libraries (cli.console.quick_imports); rtraj pauses
+# it for fewer of them (not for typer's parsing), so this floor is if anything the lower.
 _FLOOR = """
-import importlib, os, sys
-for name in {names!r}:
+import gc, importlib, os, sys
+for name in {names!r}[:{split}]:
     importlib.import_module(name)
+gc.disable()
+for name in {names!r}[{split}:]:
+    importlib.import_module(name)
+gc.freeze()
+gc.enable()
 sys.stdout.flush()
 os._exit(0)
 """
@@ -79,17 +89,29 @@ print(json.dumps({{"failed": failed, "missing": missing, "extra": len(extra)}}))
 """
 
 
+def rtraj_environment() -> dict[str, str]:
+    """Return the environment variables rtraj's command line sets for itself before numpy is
+    imported (rtraj_cli/cli/__init__.py: one BLAS thread, no pydantic plugins), so that the
+    floor imports in the same conditions (two OpenBLAS threads would spin on the other core)."""
+    code = "import json, os; before = dict(os.environ); import rtraj_cli.cli; " \
+           "print(json.dumps({k: v for k, v in os.environ.items() if before.get(k) != v}))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=ENV)
+    return json.loads(out.stdout)
+
+
 def rtraj_command() -> list[str]:
     """Return the argv that starts rtraj as a user does: the console script beside this Python."""
     script = Path(sys.executable).with_name("rtraj")
     return [str(script)] if script.is_file() else [sys.executable, "-m", "rtraj_cli"]
 
 
-def floor_modules(args: list[str]) -> list[str]:
-    """Return the modules other than rtraj's that ``rtraj ARGS`` loads, in load order."""
+def floor_modules(args: list[str]) -> tuple[list[str], int]:
+    """Return the modules other than rtraj's that ``rtraj ARGS`` loads, in load order, and
+    how many of them come first with rtraj_cli.cli.app."""
     code = _COLLECT.format(args=args)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT, env=ENV)
-    return json.loads(out.stdout.rsplit("\n@@", 1)[1])
+    names, split = json.loads(out.stdout.rsplit("\n@@", 1)[1])
+    return names, split
 
 
 def check_floor(names: list[str]) -> dict:
@@ -99,11 +121,17 @@ def check_floor(names: list[str]) -> dict:
     return json.loads(out.stdout)
 
 
-def wall(argv: list[str]) -> float:
-    """Return the wall time [s] of one process, from its start to its exit."""
+def wall(argv: list[str]) -> tuple[float, float]:
+    """Return the wall time [s] of one process, from its start to its exit, and its CPU
+    time [s] (user and system: on a shared machine less disturbed by the others' load)."""
     started = time.perf_counter()
-    subprocess.run(argv, check=True, cwd=ROOT, env=ENV, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - started
+    process = subprocess.Popen(argv, cwd=ROOT, env=ENV, stdout=subprocess.DEVNULL)
+    _, status, usage = os.wait4(process.pid, 0)
+    elapsed = time.perf_counter() - started
+    process.returncode = os.waitstatus_to_exitcode(status)
+    if process.returncode:
+        raise subprocess.CalledProcessError(process.returncode, argv)
+    return elapsed, usage.ru_utime + usage.ru_stime
 
 
 def time_against_floor(args: list[str], rounds: int, summary: Path | None = None) -> dict:
@@ -112,9 +140,11 @@ def time_against_floor(args: list[str], rounds: int, summary: Path | None = None
     summary : the summary.json the command writes; each run's solve time [s] is read from
     it (``solver.wall_time_s``), so that the gap beyond the solve is that of the same run.
     """
-    names = floor_modules(args)
+    names, split = floor_modules(args)
     check = check_floor(names)
-    floor_argv = [sys.executable, "-c", _FLOOR.format(names=[n for n in names if n not in check["failed"]])]
+    importable = [n for n in names if n not in check["failed"]]
+    split -= sum(n in check["failed"] for n in names[:split])
+    floor_argv = [sys.executable, "-c", _FLOOR.format(names=importable, split=split)]
     command_argv = [*rtraj_command(), *args]
     wall(floor_argv), wall(command_argv)  # warm the file cache for both
     floors, commands, solves = [], [], []
@@ -124,7 +154,9 @@ def time_against_floor(args: list[str], rounds: int, summary: Path | None = None
             times.append(wall(argv))
         if summary is not None:
             solves.append(json.loads(summary.read_text())["solver"]["wall_time_s"])
-    return {"floor": floors, "command": commands, "solve": solves, "modules": len(names), "check": check}
+    return {"floor": [w for w, _ in floors], "command": [w for w, _ in commands], "solve": solves,
+            "floor_cpu": [c for _, c in floors], "command_cpu": [c for _, c in commands],
+            "modules": len(names), "check": check}  # fmt: skip
 
 
 def time_solve(repeat: int) -> list[float]:
@@ -158,6 +190,8 @@ def report(name: str, timing: dict) -> float:
           f"{', missing ' + str(len(check['missing'])) if check['missing'] else ''}, {check['extra']} more loaded)")
     print(f"  command median {ms(command)}  min {ms(min(timing['command']))}")
     print(f"  gap     {ms(command - floor)}  (median of the per-round gaps {ms(paired)}, n={len(timing['floor'])})")
+    cpu_floor, cpu_command = statistics.median(timing["floor_cpu"]), statistics.median(timing["command_cpu"])
+    print(f"  CPU     floor {ms(cpu_floor)}, command {ms(cpu_command)}: gap {ms(cpu_command - cpu_floor)}")
     if timing["solve"]:
         solve = statistics.median(timing["solve"])
         beyond = statistics.median(c - f - s for c, f, s in zip(timing["command"], timing["floor"], timing["solve"]))
@@ -177,6 +211,7 @@ def main() -> None:
         if not args.no_bytecode:
             ENV.pop("PYTHONDONTWRITEBYTECODE", None)
             ENV["PYTHONPYCACHEPREFIX"] = cache
+        ENV.update(rtraj_environment())
         print(f"bytecode: {'as the environment has it' if args.no_bytecode else 'cached (' + cache + ')'}")
         run = ["run", str(CONFIG), "-o", out, "-q"]
         timings = {"rtraj run configs/spaceport.toml -q": time_against_floor(run, args.rounds, Path(out) / "summary.json")}

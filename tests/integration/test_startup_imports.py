@@ -91,3 +91,46 @@ def test_help_lists_every_command_in_order_with_its_summary():
         summary = make_command(name).help.split()[:3]
         line = next(line for line in output.splitlines() if line.split()[:1] == [name])
         assert line.split()[1:4] == summary, line
+
+
+# As the console script: main() pauses the collector and ends with os._exit, which is
+# hooked here to print the collector's state first.
+_MAIN = """
+import gc, json, os, sys
+exit_now = os._exit
+def report(status):
+    print(json.dumps({"status": status, "enabled": gc.isenabled(), "frozen": gc.get_freeze_count(),
+                      "paused_in_command": PAUSED}), flush=True)
+    exit_now(status)
+os._exit = report
+PAUSED = []
+import rtraj_cli.vehicle.config_files as files
+load = files.load_config
+def load_config(*args, **kwargs):
+    PAUSED.append(not gc.isenabled())
+    return load(*args, **kwargs)
+files.load_config = load_config
+from rtraj_cli.cli.app import main
+sys.argv = ["rtraj", *ARGS]
+main()
+"""
+
+
+def test_main_runs_the_command_with_the_collector_on_and_the_imports_frozen(tmp_path):
+    """cli.app.main pauses the garbage collector while typer parses; the command runs with it
+    on (a campaign makes garbage), the imported libraries' objects frozen out of its passes."""
+    code = _MAIN.replace("ARGS", repr(["check", str(SPACEPORT)]))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    state = json.loads(done.stdout.strip().splitlines()[-1])
+    assert state["status"] == 0
+    assert state["paused_in_command"] == [False]  # the configuration was read with it on
+    assert state["enabled"] and state["frozen"] > 10_000
+
+
+def test_the_app_called_in_a_process_of_its_own_leaves_the_collector_as_it_was(results):
+    """Outside main() (a test, a script calling the app) nothing is frozen or left off."""
+    code = ("import gc, json\nfrom rtraj_cli.cli.app import app\n"
+            f"try:\n    app({['table', str(results[0]), '--events']!r})\nexcept SystemExit:\n    pass\n"
+            "print(json.dumps([gc.isenabled(), gc.get_freeze_count()]))")  # fmt: skip
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == [True, 0]

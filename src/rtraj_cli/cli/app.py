@@ -18,7 +18,15 @@ import typer
 from typer.core import TyperGroup
 
 from rtraj_cli import __version__
-from rtraj_cli.cli.console import DEBUG, reports_errors, say, stderr, warn
+from rtraj_cli.cli.console import (
+    DEBUG,
+    pause_collector,
+    quick_imports,
+    reports_errors,
+    say,
+    stderr,
+    warn,
+)
 from rtraj_cli.cli.display import print_plot_index, print_table, show_after_run, stage_run_plots
 from rtraj_cli.cli.report import REPORT_HELP, report_after_run
 from rtraj_cli.errors import FlightError, InputError
@@ -213,12 +221,13 @@ def run(
     report: Annotated[bool, typer.Option("--report", help=REPORT_HELP)] = False,
 ):
     """Simulate one flight and write trajectory.parquet, events.parquet, summary.json, config.toml."""
-    from rtraj_cli.flight.simulate import simulate
-    from rtraj_cli.io.output_paths import check_output_dir
-    from rtraj_cli.io.result_sets import ResultSet
-    from rtraj_cli.io.results import PLOTS_DIR, RUN_SET, write_results
-    from rtraj_cli.vehicle.config_files import config_to_dict, load_config
-    from rtraj_cli.vehicle.model import build_model
+    with quick_imports():
+        from rtraj_cli.flight.simulate import simulate
+        from rtraj_cli.io.output_paths import check_output_dir
+        from rtraj_cli.io.result_sets import ResultSet
+        from rtraj_cli.io.results import PLOTS_DIR, RUN_SET, write_results
+        from rtraj_cli.vehicle.config_files import config_to_dict, load_config
+        from rtraj_cli.vehicle.model import build_model
 
     started = time.perf_counter()
     settings = list(overrides or [])
@@ -251,7 +260,8 @@ def run(
         solve_started = time.perf_counter()
         results = simulate(model, "compiled")
     else:
-        from rtraj_cli.flight import scipy_engine  # noqa: F401  (scipy's import: not solve time)
+        with quick_imports():
+            from rtraj_cli.flight import scipy_engine  # noqa: F401  (scipy's import: not solve time)
 
         solve_started = time.perf_counter()
         show_progress = cfg.display.progress and not (quiet or as_json) and stderr.is_terminal
@@ -293,9 +303,10 @@ def check(
     overrides: Annotated[list[str] | None, typer.Option("--set", help="Override a key, KEY=VALUE.")] = None,
 ):
     """Validate a configuration, its curve files and its [dispersion] table without flying."""
-    from rtraj_cli.vehicle.config_files import load_config
-    from rtraj_cli.vehicle.dispersion import parse_dispersion
-    from rtraj_cli.vehicle.model import build_model
+    with quick_imports():
+        from rtraj_cli.vehicle.config_files import load_config
+        from rtraj_cli.vehicle.dispersion import parse_dispersion
+        from rtraj_cli.vehicle.model import build_model
 
     cfg = load_config(config, list(overrides or []))
     model = build_model(cfg)
@@ -421,6 +432,7 @@ def _terminate(signum, frame):
 
 def main() -> None:
     """Entry point of the ``rtraj`` console script."""
+    pause_collector()  # until the command starts (console.quick_imports says why)
     signal.signal(signal.SIGTERM, _terminate)
     try:
         app()

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 
 import typer
 from rich.console import Console
@@ -14,6 +16,47 @@ from rtraj_cli.errors import RtrajError
 stdout = Console(markup=False)
 stderr = Console(stderr=True, markup=False)
 DEBUG = {"enabled": False}  # set by the --debug option
+# set by cli.app.main: the process is rtraj's and ends with the command (see quick_imports)
+OWN_PROCESS = {"enabled": False}
+
+
+def pause_collector() -> None:
+    """Pause the cyclic garbage collector until the command starts (cli.app.main).
+
+    Parsing the command line imports pydantic (typer validates options with it): objects
+    that live as long as the process, see quick_imports. The command resumes it, frozen.
+    """
+    OWN_PROCESS["enabled"] = True
+    gc.disable()
+
+
+def resume_collector() -> None:
+    """Switch the collector back on, with what exists frozen, if pause_collector paused it."""
+    if OWN_PROCESS["enabled"] and not gc.isenabled():
+        gc.freeze()
+        gc.enable()
+
+
+@contextlib.contextmanager
+def quick_imports():
+    """Yield with the cyclic garbage collector paused, for a command's imports of its libraries.
+
+    Importing numpy, scipy, pyarrow and the configuration's schema makes some 70,000 objects
+    that live as long as the process, none of them garbage; the collector went over them
+    some 200 times meanwhile, and again at each later pass: 50-70 ms of `rtraj run`. In a
+    process of rtraj's own (cli.app.main) they are then frozen (``gc.freeze``: left out of
+    every later pass; the process ends with the command); anywhere else, as in a test
+    calling the app, the collector is only switched back on.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            if OWN_PROCESS["enabled"]:
+                gc.freeze()
+            gc.enable()
 
 
 def reports_errors(command):
@@ -21,6 +64,7 @@ def reports_errors(command):
 
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
+        resume_collector()  # every command runs with the collector (a campaign makes garbage)
         try:
             return command(*args, **kwargs)
         except RtrajError as error:
