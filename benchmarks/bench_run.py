@@ -1,6 +1,6 @@
 """Start-up of `rtraj run configs/spaceport.toml -q` against its import floor, and the solve.
 
-Run:  python benchmarks/bench_run.py [--rounds N]
+Run:  python benchmarks/bench_run.py [--rounds N] [--baseline REV]
 
 The import floor of a command is what no change inside rtraj can take away: a fresh
 interpreter that imports exactly the modules other than rtraj's that the command ends up
@@ -37,6 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "spaceport.toml"
 TARGET_GAP_S = 0.15
 ENV = dict(os.environ)  # of every process timed (main sets the bytecode cache)
+PLAIN_ENV = {}  # of the plain floor: ENV without what rtraj sets for itself (main fills it)
 
 # Runs a command in this process as the console script does, then prints the modules it
 # loaded beyond those of a bare interpreter, in the order they were loaded (sys.modules
@@ -68,6 +69,16 @@ for name in {names!r}[{split}:]:
     importlib.import_module(name)
 gc.freeze()
 gc.enable()
+sys.stdout.flush()
+os._exit(0)
+"""
+
+# The floor as issue 14 first measured it: the same modules, in the shell's environment
+# (OpenBLAS starting a thread per core), the collector left alone.
+_PLAIN_FLOOR = """
+import importlib, os, sys
+for name in {names!r}:
+    importlib.import_module(name)
 sys.stdout.flush()
 os._exit(0)
 """
@@ -121,11 +132,11 @@ def check_floor(names: list[str]) -> dict:
     return json.loads(out.stdout)
 
 
-def wall(argv: list[str]) -> tuple[float, float]:
+def wall(argv: list[str], env: dict | None = None) -> tuple[float, float]:
     """Return the wall time [s] of one process, from its start to its exit, and its CPU
     time [s] (user and system: on a shared machine less disturbed by the others' load)."""
     started = time.perf_counter()
-    process = subprocess.Popen(argv, cwd=ROOT, env=ENV, stdout=subprocess.DEVNULL)
+    process = subprocess.Popen(argv, cwd=ROOT, env=env or ENV, stdout=subprocess.DEVNULL)
     _, status, usage = os.wait4(process.pid, 0)
     elapsed = time.perf_counter() - started
     process.returncode = os.waitstatus_to_exitcode(status)
@@ -134,11 +145,14 @@ def wall(argv: list[str]) -> tuple[float, float]:
     return elapsed, usage.ru_utime + usage.ru_stime
 
 
-def time_against_floor(args: list[str], rounds: int, summary: Path | None = None) -> dict:
-    """Return the wall times [s] of ``rtraj ARGS`` and of its floor, timed alternately.
+def time_against_floor(args: list[str], rounds: int, summary: Path | None = None, baseline: Path | None = None,
+                       plain: bool = False) -> dict:
+    """Return the wall and CPU times [s] of ``rtraj ARGS`` and of its floor, timed alternately.
 
     summary : the summary.json the command writes; each run's solve time [s] is read from
     it (``solver.wall_time_s``), so that the gap beyond the solve is that of the same run.
+    baseline : the source tree of another revision, whose command is timed in the same rounds.
+    plain : time the plain floor too (_PLAIN_FLOOR) in the same rounds.
     """
     names, split = floor_modules(args)
     check = check_floor(names)
@@ -146,16 +160,23 @@ def time_against_floor(args: list[str], rounds: int, summary: Path | None = None
     split -= sum(n in check["failed"] for n in names[:split])
     floor_argv = [sys.executable, "-c", _FLOOR.format(names=importable, split=split)]
     command_argv = [*rtraj_command(), *args]
-    wall(floor_argv), wall(command_argv)  # warm the file cache for both
-    floors, commands, solves = [], [], []
+    floors, commands, solves, baselines, plains = [], [], [], [], []
+    runs = [(floors, floor_argv, ENV), (commands, command_argv, ENV)]
+    if plain:
+        runs.append((plains, [sys.executable, "-c", _PLAIN_FLOOR.format(names=importable)], PLAIN_ENV))
+    if baseline is not None:
+        runs.append((baselines, [sys.executable, "-m", "rtraj_cli", *args], {**ENV, "PYTHONPATH": str(baseline)}))
+    for _, argv, env in runs:
+        wall(argv, env)  # warm the file and bytecode caches
     for i in range(rounds):
-        pair = [(floors, floor_argv), (commands, command_argv)]
-        for times, argv in pair if i % 2 == 0 else pair[::-1]:  # neither always goes first
-            times.append(wall(argv))
-        if summary is not None:
-            solves.append(json.loads(summary.read_text())["solver"]["wall_time_s"])
+        for times, argv, env in runs[i % len(runs):] + runs[:i % len(runs)]:  # none always goes first
+            times.append(wall(argv, env))
+            if times is commands and summary is not None:
+                solves.append(json.loads(summary.read_text())["solver"]["wall_time_s"])
     return {"floor": [w for w, _ in floors], "command": [w for w, _ in commands], "solve": solves,
             "floor_cpu": [c for _, c in floors], "command_cpu": [c for _, c in commands],
+            "baseline": [w for w, _ in baselines], "baseline_cpu": [c for _, c in baselines],
+            "plain": [w for w, _ in plains], "plain_cpu": [c for _, c in plains],
             "modules": len(names), "check": check}  # fmt: skip
 
 
@@ -192,6 +213,14 @@ def report(name: str, timing: dict) -> float:
     print(f"  gap     {ms(command - floor)}  (median of the per-round gaps {ms(paired)}, n={len(timing['floor'])})")
     cpu_floor, cpu_command = statistics.median(timing["floor_cpu"]), statistics.median(timing["command_cpu"])
     print(f"  CPU     floor {ms(cpu_floor)}, command {ms(cpu_command)}: gap {ms(cpu_command - cpu_floor)}")
+    if timing["plain"]:
+        plain, plain_cpu = statistics.median(timing["plain"]), statistics.median(timing["plain_cpu"])
+        print(f"  plain floor (the shell's environment, the collector left alone) median {ms(plain)}  "
+              f"CPU {ms(plain_cpu)}: gap {ms(command - plain)}")
+    if timing["baseline"]:
+        base, base_cpu = statistics.median(timing["baseline"]), statistics.median(timing["baseline_cpu"])
+        print(f"  baseline command median {ms(base)}  min {ms(min(timing['baseline']))}  CPU {ms(base_cpu)}: "
+              f"this tree {ms(command - base)}")
     if timing["solve"]:
         solve = statistics.median(timing["solve"])
         beyond = statistics.median(c - f - s for c, f, s in zip(timing["command"], timing["floor"], timing["solve"]))
@@ -203,28 +232,39 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=11)
     parser.add_argument("--solve-repeat", type=int, default=10)
+    parser.add_argument("--baseline", default="", help="a git revision whose commands are timed in the same "
+                        "rounds (python -m rtraj_cli on its src/, taken with git archive), e.g. main")
     parser.add_argument("--no-bytecode", action="store_true",
                         help="keep PYTHONDONTWRITEBYTECODE and the bytecode cache as the environment has them")
     args = parser.parse_args()
     ENV.setdefault("COLUMNS", "100")  # rich's tables the same width in every process
-    with tempfile.TemporaryDirectory() as out, tempfile.TemporaryDirectory() as cache:
+    with tempfile.TemporaryDirectory() as out, tempfile.TemporaryDirectory() as cache, \
+            tempfile.TemporaryDirectory() as scratch:
+        baseline = None
+        if args.baseline:
+            git = ["git", "-C", str(ROOT)]
+            archive = subprocess.run([*git, "archive", args.baseline, "src"], capture_output=True, check=True)
+            subprocess.run(["tar", "-x", "-C", scratch], input=archive.stdout, check=True)
+            baseline = Path(scratch) / "src"
+            commit = subprocess.run([*git, "rev-parse", "--short", args.baseline], capture_output=True, text=True)
+            print(f"baseline: {args.baseline} ({commit.stdout.strip()})")
         if not args.no_bytecode:
             ENV.pop("PYTHONDONTWRITEBYTECODE", None)
             ENV["PYTHONPYCACHEPREFIX"] = cache
+        PLAIN_ENV.update(ENV)
         ENV.update(rtraj_environment())
         print(f"bytecode: {'as the environment has it' if args.no_bytecode else 'cached (' + cache + ')'}")
+        run_name = "rtraj run configs/spaceport.toml -q"
         run = ["run", str(CONFIG), "-o", out, "-q"]
-        timings = {"rtraj run configs/spaceport.toml -q": time_against_floor(run, args.rounds, Path(out) / "summary.json")}
-        timings["rtraj --help"] = time_against_floor(["--help"], args.rounds)
-        timings["rtraj check configs/spaceport.toml"] = time_against_floor(["check", str(CONFIG)], args.rounds)
-        timings["rtraj table RESULTS"] = time_against_floor(["table", out], args.rounds)
+        timings = {run_name: time_against_floor(run, args.rounds, Path(out) / "summary.json", baseline, plain=True)}
+        for name, command in (("rtraj --help", ["--help"]), ("rtraj check configs/spaceport.toml", ["check", str(CONFIG)]),
+                              ("rtraj table RESULTS", ["table", out])):  # fmt: skip
+            timings[name] = time_against_floor(command, args.rounds, baseline=baseline)
     solve = time_solve(args.solve_repeat)
     gaps = {name: report(name, timing) for name, timing in timings.items()}
     print(f"solve (simulate, in this process)  median {ms(statistics.median(solve))}  min {ms(min(solve))}  (n={len(solve)})")
-    gap = gaps["rtraj run configs/spaceport.toml -q"]
-    verdict = "within" if gap <= TARGET_GAP_S else "NOT within"
-    print(f"rtraj run -q: gap {ms(gap)}, {verdict} the {TARGET_GAP_S:.2f} s target")
-
+    verdict = "within" if gaps[run_name] <= TARGET_GAP_S else "NOT within"
+    print(f"rtraj run -q: gap {ms(gaps[run_name])}, {verdict} the {TARGET_GAP_S:.2f} s target")
 
 if __name__ == "__main__":
     main()
