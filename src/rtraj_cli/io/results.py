@@ -88,13 +88,30 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
 
 
 def arrow_table(columns: dict, units: dict[str, str], metadata: dict[str, str]) -> pa.Table:
+    """Return the columns as an Arrow table, each field with its unit in its metadata."""
     fields, arrays = [], []
     for name, unit in units.items():
-        array = pa.array(columns[name])
+        values = columns[name]
+        # a list through numpy: the same Arrow type, and pyarrow converting a Python list
+        # tries to import pandas and imports dateutil (1 ms of rtraj run); an empty list
+        # stays a list, Arrow's null type
+        array = pa.array(np.asarray(values) if isinstance(values, list) and values else values)
         fields.append(pa.field(name, array.type, metadata={"unit": unit}))
         arrays.append(array)
     schema = pa.schema(fields, metadata=metadata)
     return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def write_parquet(table: pa.Table, path: Path) -> None:
+    """Write a table as Parquet, dictionary-encoding only its columns that are not floats.
+
+    A trajectory's floats hardly repeat: encoding them by dictionary, pyarrow's default,
+    took three quarters of the spaceport trajectory's write (12 of 15 ms) and made the file
+    larger (2.36 MB, 2.03 MB without). The sequence and body numbers and the event names
+    repeat, and stay encoded so.
+    """
+    encoded = [field.name for field in table.schema if not pa.types.is_floating(field.type)]
+    pq.write_table(table, path, use_dictionary=encoded)
 
 
 def write_results(outdir: Path, results: FlightResults, config: dict) -> list[Path]:
@@ -104,8 +121,8 @@ def write_results(outdir: Path, results: FlightResults, config: dict) -> list[Pa
     trajectory = arrow_table(results.trajectory, TRAJECTORY_UNITS, metadata)
     events = arrow_table(results.events, EVENT_UNITS, metadata)
     outputs = {
-        TRAJECTORY_FILE: lambda p: pq.write_table(trajectory, p),
-        EVENTS_FILE: lambda p: pq.write_table(events, p),
+        TRAJECTORY_FILE: lambda p: write_parquet(trajectory, p),
+        EVENTS_FILE: lambda p: write_parquet(events, p),
         SUMMARY_FILE: lambda p: p.write_text(json.dumps(results.summary, indent=2) + "\n"),
         CONFIG_FILE: lambda p: p.write_text(config_toml),
     }
