@@ -85,3 +85,30 @@ def test_the_plots_are_the_same_on_one_and_two_processes(tmp_path, monkeypatch, 
     assert [p.name for p in two] == [p.name for p in one] and len(one) >= 9
     for a, b in zip(one, two):
         assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_the_plots_have_the_pixels_of_savefig(tmp_path, monkeypatch, spaceport_results):
+    # write_png lays a figure out once and draws it once; matplotlib's savefig (the layout
+    # inside a draw of its own, then the draw) is the reference for every pixel
+    import numpy as np
+    from matplotlib.image import imread
+
+    from rtraj_cli.columns import LAST_SEQUENCE
+    from rtraj_cli.io.results import read_results
+    from rtraj_cli.present.plot_axes import DPI, drawing, select
+    from rtraj_cli.present.plots import FIGURES, write_plots
+
+    results = read_results(spaceport_results)
+    monkeypatch.setattr(render, "_processes", lambda count: 1)
+    written = {path.stem: path for path in write_plots(results, tmp_path / "plots")}
+    assert set(written) == set(FIGURES)
+    vehicle = results.for_body(0)
+    selection = select(vehicle, vehicle.clip((1, LAST_SEQUENCE)))
+    selection.spent = [results.for_body(body) for body in results.bodies if body]
+    for name, (make, _) in FIGURES.items():
+        reference = tmp_path / f"{name}-savefig.png"
+        with drawing():
+            make(selection).savefig(reference, format="png", dpi=DPI)
+        ours, theirs = imread(written[name]), imread(reference)
+        assert ours.shape == theirs.shape, name
+        assert np.array_equal(ours, theirs), f"{name}: {np.count_nonzero(np.any(ours != theirs, axis=-1))} pixels differ"

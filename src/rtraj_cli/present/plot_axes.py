@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import matplotlib
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter, NullLocator
@@ -37,6 +38,9 @@ KM_ABOVE_M = 10_000.0
 # Spent stages: each its own dashed style, in these colours by stage number.
 SPENT_COLOURS = ("#7f7f7f", "#8c564b", "#bcbd22", "#17becf")
 SPENT_STYLE = {"ls": (0, (5, 2)), "lw": 1.2}
+# zlib's fastest level: the same pixels as matplotlib's default (6) in two thirds of the
+# time, for files about 5 % larger
+PNG_COMPRESS_LEVEL = 1
 
 
 @contextmanager
@@ -50,6 +54,23 @@ def drawing() -> Iterator[None]:
     with matplotlib.rc_context(STYLE), warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
         yield
+
+
+def write_png(figure: Figure, path) -> None:
+    """Write a figure as a PNG file at its own dpi, laid out once and drawn once.
+
+    The pixels are those of ``figure.savefig(path, format="png")``. savefig with a layout
+    engine draws the figure twice: once with drawing switched off, only for the
+    constrained layout to run, then for real. Here the layout runs by itself, is then
+    fixed (the engine set to "none"), and the canvas is drawn and encoded once, which
+    saved 13 % of the drawing time of a flight's figures (docs/tables-and-plots.md, Speed).
+    """
+    canvas = FigureCanvasAgg(figure)
+    engine = figure.get_layout_engine()
+    if engine is not None:
+        engine.execute(figure)  # on the canvas's renderer, which the draw reuses
+        figure.set_layout_engine("none")
+    canvas.print_png(path, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
 
 
 def spent_colour(body: int) -> str:

@@ -34,6 +34,7 @@ from rtraj_cli.present.plot_axes import (
     sequence_colour,
     spent_colour,
     time_figure,
+    write_png,
 )
 from rtraj_cli.present.render import render_files
 
@@ -301,7 +302,7 @@ def write_plots(
 
     def job(name):
         make = FIGURES[name][0]
-        return paths[name], lambda path: make(selection).savefig(path, format="png", dpi=DPI)
+        return paths[name], lambda path: write_png(make(selection), path)
 
     with drawing():  # before the fork: both processes draw in the style, warnings silenced
         render_files([job(name) for name in sorted(FIGURES, key=COST_ORDER.index)])
