@@ -478,6 +478,31 @@ def test_reading_results_imports_no_solver(flight_dir, tmp_path, command):
     assert out.stdout.split()[-1] == "none", out.stdout
 
 
+_READ_AS_DATASET = """
+import sys
+from rtraj_cli.cli.app import app
+try:
+    app([{args}], standalone_mode=False)
+except SystemExit:
+    pass
+print(" ".join(sorted(name for name in ("pyarrow.dataset", "pyarrow.compute", "matplotlib.pyplot")
+                      if name in sys.modules)) or "none")
+"""
+
+
+@pytest.mark.parametrize("command", [("table",), ("plot",)])
+def test_reading_results_reads_files_not_datasets(flight_dir, tmp_path, command):
+    """The result files are read as files: pyarrow's dataset and compute modules (80 ms of
+    start-up) are not loaded, nor pyplot by the plots (they draw on the Agg canvas)."""
+    import subprocess
+    import sys
+
+    args = [*command, str(flight_dir)] + (["-o", str(tmp_path)] if command == ("plot",) else [])
+    code = _READ_AS_DATASET.format(args=", ".join(repr(a) for a in args))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split()[-1] == "none", out.stdout
+
+
 def test_body_1_is_the_spent_booster_from_its_separation_to_its_impact(flight_dir):
     """rtraj table --body 1: the spent stage 1's own rows and events, nothing of the vehicle's."""
     everything = read_results(flight_dir)

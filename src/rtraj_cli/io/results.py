@@ -194,7 +194,10 @@ def _read_table(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str], dict
     try:
         if path.is_dir():  # pyarrow would read a directory as a dataset
             raise InputError(f"{path}: is a directory, not a Parquet file")
-        table = pq.read_table(path)
+        # one file, read as one: read_table would import pyarrow.dataset and pyarrow.compute
+        # (80 ms of rtraj table's and rtraj plot's start) to read it as a dataset of one
+        with pq.ParquetFile(path) as parquet:
+            table = parquet.read()
     except FileNotFoundError:
         raise InputError(f"{path}: not found; is this an `rtraj run` result directory?") from None
     except (pa.ArrowException, OSError) as error:
