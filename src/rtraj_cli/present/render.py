@@ -12,6 +12,7 @@ no fork (Windows, macOS's default) or one core, everything is drawn here.
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import os
 import signal
@@ -70,6 +71,10 @@ def render_files(jobs: Sequence[tuple[Path, Callable[[Path], None]]]) -> None:
             os._exit(1)  # no traceback from the copy: this process reports the error once
 
     helper = context.Process(target=helper_work, daemon=True)
+    # What is loaded so far (matplotlib, the results) lives until the end: out of the
+    # collector's sight, its collections in either process neither walk those objects nor
+    # write to their pages, which the fork shares until one of the two writes there
+    gc.freeze()
     helper.start()
     try:
         work()
@@ -78,6 +83,7 @@ def render_files(jobs: Sequence[tuple[Path, Callable[[Path], None]]]) -> None:
         raise
     finally:
         helper.join()
+        gc.unfreeze()
     for index, (path, write) in enumerate(jobs):
         if not done[index]:  # the helper failed on it (its error is its own): draw it here
             write_atomic(path, write)
