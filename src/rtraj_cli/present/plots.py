@@ -309,7 +309,9 @@ def write_plots(
     return list(paths.values())
 
 
-# The figures from the costliest to draw (measured: the atmosphere's six panels 0.6 s, the
-# altitude plot 0.2 s), the order in which render_files hands them out to the processes
-COST_ORDER = ("atmosphere", "vehicle", "forces", "downrange", "wind", "speed", "angles",
+# The figures from the costliest to draw, the order in which render_files hands them out
+# to the processes (measured CPU time of the spaceport flight's, laid out once: the
+# atmosphere's eight panels 0.47 s, vehicle 0.25, downrange and speed 0.23, wind 0.20,
+# angles 0.18, forces and the 3-D path 0.16, the altitude plot 0.13)
+COST_ORDER = ("atmosphere", "vehicle", "downrange", "speed", "wind", "angles", "forces",
               "trajectory_3d", "altitude")  # fmt: skip
