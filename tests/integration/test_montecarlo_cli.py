@@ -518,6 +518,26 @@ def test_campaign_plots_are_written_from_the_campaign_files(stochastic_campaign,
     assert booster["centre_m"][0] == pytest.approx(np.nanmean(x))
 
 
+def test_campaign_plots_have_the_pixels_of_savefig(stochastic_campaign, tmp_path):
+    # laid out once and drawn once (plot_axes.write_png); matplotlib's savefig at the
+    # same dpi is the reference for every pixel
+    from matplotlib.image import imread
+
+    from rtraj_cli.present.plot_axes import DPI, drawing
+
+    _, out, _ = stochastic_campaign
+    written = {path.stem: path for path in write_campaign_plots(out, tmp_path / "plots")}
+    samples = pq.read_table(out / "samples.parquet")
+    stats = json.loads((out / "dispersion.json").read_text())
+    for name, (make, _) in FIGURES.items():
+        reference = tmp_path / f"{name}-savefig.png"
+        with drawing():
+            make(samples, stats).savefig(reference, format="png", dpi=DPI)
+        ours, theirs = imread(written[name]), imread(reference)
+        assert ours.shape == theirs.shape, name
+        assert np.array_equal(ours, theirs), name
+
+
 # --------------------------------------------------------------------------------------
 # The compiled path (issue 6: campaigns fly on the kernel where numba is installed)
 

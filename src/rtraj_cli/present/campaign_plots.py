@@ -21,7 +21,7 @@ from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 from rtraj_cli.campaign.run import read_campaign
 from rtraj_cli.campaign.statistics import running_statistics
 from rtraj_cli.io.results import write_atomic
-from rtraj_cli.present.plot_axes import DPI, KM_ABOVE_M, drawing
+from rtraj_cli.present.plot_axes import DPI, KM_ABOVE_M, drawing, write_png
 
 ELLIPSE_COLOURS = ("#d1495b", "#e09f1f", "#6a4c93")
 # the vehicle's landing points, then each spent stage's impact points
@@ -196,6 +196,6 @@ def write_figures(samples: pa.Table, statistics: dict, outdir: Path) -> list[Pat
         for name, (make, _) in FIGURES.items():
             drawn = make(samples, statistics)
             path = Path(outdir) / f"{name}.png"
-            write_atomic(path, lambda p, f=drawn: f.savefig(p, format="png", dpi=DPI))
+            write_atomic(path, lambda p, f=drawn: write_png(f, p, DPI))
             paths.append(path)
     return paths

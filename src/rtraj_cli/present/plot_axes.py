@@ -56,15 +56,17 @@ def drawing() -> Iterator[None]:
         yield
 
 
-def write_png(figure: Figure, path) -> None:
-    """Write a figure as a PNG file at its own dpi, laid out once and drawn once.
+def write_png(figure: Figure, path, dpi: float | None = None) -> None:
+    """Write a figure as a PNG file at ``dpi`` (default: its own), laid out once and drawn once.
 
-    The pixels are those of ``figure.savefig(path, format="png")``. savefig with a layout
+    The pixels are those of ``figure.savefig(path, format="png", dpi=dpi)``. savefig with a layout
     engine draws the figure twice: once with drawing switched off, only for the
     constrained layout to run, then for real. Here the layout runs by itself, is then
     fixed (the engine set to "none"), and the canvas is drawn and encoded once, which
     saved 13 % of the drawing time of a flight's figures (docs/tables-and-plots.md, Speed).
     """
+    if dpi is not None:
+        figure.dpi = dpi  # before the layout, as savefig sets it
     canvas = FigureCanvasAgg(figure)
     engine = figure.get_layout_engine()
     if engine is not None:
