@@ -57,20 +57,22 @@ def drawing() -> Iterator[None]:
 
 
 def write_png(figure: Figure, path, dpi: float | None = None) -> None:
-    """Write a figure as a PNG file at ``dpi`` (default: its own), laid out once and drawn once.
+    """Write a figure as a PNG file at ``dpi`` [1/in] (default: its own), laid out and drawn once.
 
-    The pixels are those of ``figure.savefig(path, format="png", dpi=dpi)``. savefig with a layout
-    engine draws the figure twice: once with drawing switched off, only for the
-    constrained layout to run, then for real. Here the layout runs by itself, is then
-    fixed (the engine set to "none"), and the canvas is drawn and encoded once, which
-    saved 13 % of the drawing time of a flight's figures (docs/tables-and-plots.md, Speed).
+    The pixels are those of ``figure.savefig(path, format="png", dpi=dpi)`` (tested).
+    savefig with a layout engine draws the figure twice: once with drawing switched off,
+    only for the constrained layout to run, then for real. Here the layout runs by itself,
+    is then fixed (the engine set to "none"), and the canvas is drawn and encoded once:
+    13 % less drawing time for a flight's figures, and with PNG_COMPRESS_LEVEL another
+    10 % (docs/tables-and-plots.md, Speed).
     """
     if dpi is not None:
         figure.dpi = dpi  # before the layout, as savefig sets it
     canvas = FigureCanvasAgg(figure)
     engine = figure.get_layout_engine()
     if engine is not None:
-        engine.execute(figure)  # on the canvas's renderer, which the draw reuses
+        if figure.axes:  # as Figure.draw: a figure without axes is not laid out
+            engine.execute(figure)  # on the canvas's renderer, which the draw reuses
         figure.set_layout_engine("none")
     canvas.print_png(path, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
 
