@@ -1,7 +1,7 @@
 """Figures rendered to PNG files on every core: the plots of `rtraj plot` and `rtraj run`.
 
 Rendering is matplotlib's text layout and Agg drawing, single-threaded Python that holds
-the GIL (a flight's nine figures took 2.7 s on one core). The figures are independent, so
+the GIL (a flight's nine figures take about 2 s on one core). The figures are independent, so
 the work is shared with a forked copy of this process, which has matplotlib, the fonts and
 the results already loaded (a fork costs a few milliseconds; a spawned process would
 import everything again). Each process takes the next figure not yet claimed, most costly
