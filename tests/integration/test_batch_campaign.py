@@ -10,15 +10,19 @@ floats bit for bit, None where None, the same status and error message.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import time
 import tomllib
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
 from rtraj_cli.campaign import batch
 from rtraj_cli.campaign.run import run_campaign
-from rtraj_cli.campaign.samples import per_sample_chunk, prepare_campaign, run_chunk
+from rtraj_cli.campaign.samples import per_sample_chunk, prepare_campaign, run_chunk, samples_schema
 from tests.conftest import CONFIGS, write_config
 
 pytest.importorskip("numba")
@@ -144,6 +148,10 @@ def test_invalid_and_failed_samples_keep_their_status_and_message(tmp_path, coun
     assert_same_rows(rows, reference)
     statuses = [result.row["status"] for result in reference]
     assert statuses.count("invalid") >= 8 and statuses.count("ok") >= 20, statuses
+    # the table a worker sends back, made column by column
+    schema = samples_schema(campaign.dispersion.paths, campaign.result_columns)
+    table = batch.chunk_table(campaign, indices, schema)
+    assert table.equals(pa.Table.from_pylist([result.row for result in reference], schema=schema))
     # the screen sent the invalid samples (and only the doubtful) to the per-sample path
     assert set(count_per_sample) >= {r.row["sample"] for r in reference if r.row["status"] != "ok"}
 
@@ -202,3 +210,49 @@ def test_a_sampled_key_equal_to_its_bound_is_screened_as_the_schema_does(tmp_pat
     rows = batch.run_chunk(campaign, [0, 1])
     assert [r.row["status"] for r in rows] == ["ok", "ok"] and count_per_sample == []
     assert_same_rows(rows, per_sample_chunk(campaign, [0, 1]))
+
+
+def _montecarlo(config, out, n, workers, *extra):
+    """Return the command line of a compiled campaign; workers None: on a --scheduler in extra."""
+    parallel = ("--workers", str(workers)) if workers else ()
+    return [sys.executable, "-m", "rtraj_cli", "montecarlo", str(config), "-n", str(n), "--seed", "3",
+            *parallel, "-o", str(out), "-q", "--solver", "compiled", *extra]  # fmt: skip
+
+
+def test_a_batch_campaign_killed_and_resumed_gives_the_files_of_one_run(tmp_path):
+    """kill -9 half-way through a batch-path campaign on one process, then --resume on two:
+    samples.parquet and dispersion.json byte for byte those of an uninterrupted run on two
+    (and of the per-sample path: the other tests)."""
+    raw = config_raw("spaceport.toml")
+    config = write_config(tmp_path, dict(raw, dispersion=dispersion_for(raw)), "campaign.toml")
+    n = 4000  # eight chunks of 500: a part file every quarter of a second or so
+    subprocess.run(_montecarlo(config, tmp_path / "whole", n, 2), check=True, timeout=300)
+    out = tmp_path / "killed"
+    process = subprocess.Popen(_montecarlo(config, out, n, 1), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while len(list((out / ".parts").glob("part-*.parquet"))) < 2:
+        assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+        time.sleep(0.01)
+    process.kill()
+    process.communicate(timeout=60)
+    kept = sum(pq.read_metadata(part).num_rows for part in (out / ".parts").glob("part-*.parquet"))
+    assert 0 < kept < n
+    resumed = subprocess.run(_montecarlo(config, out, n, 2, "--resume"), capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    for name in ("samples.parquet", "dispersion.json"):
+        assert (out / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+
+
+@pytest.mark.slow
+def test_the_dask_path_flies_batch_chunks_to_the_files_of_one_process(tmp_path):
+    distributed = pytest.importorskip("distributed", reason="dask.distributed is an optional dependency")
+    raw = config_raw("spaceport.toml")
+    config = write_config(tmp_path, dict(raw, dispersion=dispersion_for(raw)), "campaign.toml")
+    n = 600
+    subprocess.run(_montecarlo(config, tmp_path / "one", n, 1), check=True, timeout=300)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        done = subprocess.run(_montecarlo(config, tmp_path / "dask", n, None, "--scheduler", cluster.scheduler_address),
+                              capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    for name in ("samples.parquet", "dispersion.json"):
+        assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "one" / name).read_bytes(), name
