@@ -34,6 +34,7 @@ from rtraj_cli.present.plot_axes import (
     sequence_colour,
     spent_colour,
     time_figure,
+    write_png,
 )
 from rtraj_cli.present.render import render_files
 
@@ -301,14 +302,16 @@ def write_plots(
 
     def job(name):
         make = FIGURES[name][0]
-        return paths[name], lambda path: make(selection).savefig(path, format="png", dpi=DPI)
+        return paths[name], lambda path: write_png(make(selection), path)
 
     with drawing():  # before the fork: both processes draw in the style, warnings silenced
         render_files([job(name) for name in sorted(FIGURES, key=COST_ORDER.index)])
     return list(paths.values())
 
 
-# The figures from the costliest to draw (measured: the atmosphere's six panels 0.6 s, the
-# altitude plot 0.2 s), the order in which render_files hands them out to the processes
-COST_ORDER = ("atmosphere", "vehicle", "forces", "downrange", "wind", "speed", "angles",
+# The figures from the costliest to draw, the order in which render_files hands them out
+# to the processes (measured CPU time of the spaceport flight's, laid out once: the
+# atmosphere's eight panels 0.47 s, vehicle 0.25, downrange and speed 0.23, wind 0.20,
+# angles 0.18, forces and the 3-D path 0.16, the altitude plot 0.13)
+COST_ORDER = ("atmosphere", "vehicle", "downrange", "speed", "wind", "angles", "forces",
               "trajectory_3d", "altitude")  # fmt: skip
