@@ -1,4 +1,4 @@
-"""The result files' column names and units: light to import, for readers of results."""
+"""The result files' column names, units and sequence ranges: light to import, for readers of results."""
 
 # The output columns in order (spec notes §3), with their SI units.
 TRAJECTORY_UNITS: dict[str, str] = {
@@ -18,3 +18,30 @@ EVENT_UNITS: dict[str, str] = {
 }  # fmt: skip
 ANGLE_COLUMNS = ("theta", "phi", "thetap", "phip", "psi", "El", "alpha")
 LAST_SEQUENCE = 999  # the end of an open sequence range ("i:" or "all" in --sequences)
+
+SEQUENCE_RANGE_HELP = "use i:j with 1 <= i <= j, i (one sequence), i: (to the end) or all"
+
+
+def parse_sequence_range(text: str) -> tuple[int, int]:
+    """Return (i, j) for a sequence range ``"i:j"``, ``"i"``, ``"i:"`` or ``"all"``, or raise ValueError.
+
+    >>> parse_sequence_range("4:5"), parse_sequence_range("2"), parse_sequence_range("all")
+    ((4, 5), (2, 2), (1, 999))
+    """
+    text = str(text).strip()
+    if text == "all":
+        return 1, LAST_SEQUENCE
+    parts = text.split(":")
+    try:
+        if len(parts) == 1:
+            first = last = int(parts[0])
+        elif len(parts) == 2:
+            first = int(parts[0]) if parts[0].strip() else 1
+            last = int(parts[1]) if parts[1].strip() else LAST_SEQUENCE
+        else:
+            raise ValueError
+    except ValueError:
+        raise ValueError(f"'{text}' is not a sequence range; {SEQUENCE_RANGE_HELP}") from None
+    if not 1 <= first <= last:
+        raise ValueError(f"'{text}' is out of range; {SEQUENCE_RANGE_HELP}")
+    return first, last

@@ -17,10 +17,15 @@ import numpy as np
 from rich.table import Table
 from rich.text import Text
 
-from rtraj_cli.columns import ANGLE_COLUMNS, EVENT_UNITS, LAST_SEQUENCE, TRAJECTORY_UNITS
+from rtraj_cli.columns import (
+    ANGLE_COLUMNS,
+    EVENT_UNITS,
+    LAST_SEQUENCE,
+    TRAJECTORY_UNITS,
+    parse_sequence_range,
+)
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.results import StoredResults, write_atomic
-from rtraj_cli.vehicle.sections import parse_sequence_range
 
 ANGLE_UNITS = ("deg", "rad")
 # The short table's columns: where the vehicle is, how fast, what acts on it.

@@ -13,41 +13,14 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
-from rtraj_cli.columns import LAST_SEQUENCE
+# re-exported: the sequence ranges are the display settings' too
+from rtraj_cli.columns import SEQUENCE_RANGE_HELP, parse_sequence_range  # noqa: F401
 from rtraj_cli.flight.events import MAX_SOLVER_STEPS  # noqa: F401 - re-exported beside the other limits
 from rtraj_cli.physics.parachutes import DROGUE_INFLATION_TIME, MAIN_INFLATION_TIME, PARACHUTE_CD
 from rtraj_cli.vehicle import units
 
 SOLVER_METHODS = ("LSODA", "RK45", "RK23", "DOP853", "Radau", "BDF")
 DRAG_MODELS = ("drag-area-sum", "seed")
-SEQUENCE_RANGE_HELP = "use i:j with 1 <= i <= j, i (one sequence), i: (to the end) or all"
-
-
-def parse_sequence_range(text: str) -> tuple[int, int]:
-    """Return (i, j) for a sequence range ``"i:j"``, ``"i"``, ``"i:"`` or ``"all"``, or raise ValueError.
-
-    >>> parse_sequence_range("4:5"), parse_sequence_range("2"), parse_sequence_range("all")
-    ((4, 5), (2, 2), (1, 999))
-    """
-    text = str(text).strip()
-    if text == "all":
-        return 1, LAST_SEQUENCE
-    parts = text.split(":")
-    try:
-        if len(parts) == 1:
-            first = last = int(parts[0])
-        elif len(parts) == 2:
-            first = int(parts[0]) if parts[0].strip() else 1
-            last = int(parts[1]) if parts[1].strip() else LAST_SEQUENCE
-        else:
-            raise ValueError
-    except ValueError:
-        raise ValueError(f"'{text}' is not a sequence range; {SEQUENCE_RANGE_HELP}") from None
-    if not 1 <= first <= last:
-        raise ValueError(f"'{text}' is out of range; {SEQUENCE_RANGE_HELP}")
-    return first, last
-
-
 def _takes_bool(annotation: Any) -> bool:
     """Return whether a field's annotation accepts a bool (bool itself, or a union holding it)."""
     return annotation is bool or bool in getattr(annotation, "__args__", ())
