@@ -126,6 +126,25 @@ def test_the_batch_path_gives_the_per_sample_rows(tmp_path, name, count_per_samp
     assert flown_by_batch == len(indices), count_per_sample
 
 
+@pytest.mark.parametrize(
+    "wind",
+    [
+        {"model": "constant", "speed_m_s": 6.0, "from_deg": 250.0},
+        {"model": "power_law", "speed_m_s": 5.0, "from_deg": 300.0, "reference_height_m": 10.0, "exponent": 0.14},
+    ],
+    ids=["constant", "power_law"],
+)
+def test_in_a_wind_the_batch_path_gives_the_per_sample_rows(tmp_path, wind, count_per_sample):
+    """The nominal flight's wind serves every sample (no dispersed key changes it)."""
+    raw = dict(config_raw("spaceport.toml"), wind=wind)
+    campaign = campaign_of(tmp_path, raw, dispersion_for(raw))
+    indices = list(range(25))
+    rows = batch.run_chunk(campaign, indices)
+    assert count_per_sample == []
+    assert_same_rows(rows, per_sample_chunk(campaign, indices))
+    assert len({row.row["landing_y_m"] for row in rows}) == len(indices)
+
+
 def test_invalid_and_failed_samples_keep_their_status_and_message(tmp_path, count_per_sample):
     """Draws far outside the keys' ranges: every rule of the schema and the model gets its
     invalid samples (a negative mass or angle, propellant above the stage, an upper stage
