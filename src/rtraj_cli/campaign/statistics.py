@@ -118,19 +118,29 @@ def running_statistics(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
     return count, mean, std
 
 
-def _column(table: pa.Table, name: str) -> np.ndarray:
-    return table.column(name).to_numpy(zero_copy_only=False).astype(float)
+def _column(table: pa.Table, name: str, rows: np.ndarray | None = None) -> np.ndarray:
+    """Return a column as floats (NaN for null), of the rows selected by a mask if given."""
+    values = table.column(name).to_numpy(zero_copy_only=False).astype(float)
+    return values if rows is None else values[rows]
 
 
 def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
-    """Return the dispersion.json content: counts, failures, statistics, the landing ellipses."""
+    """Return the dispersion.json content: counts, failures, statistics, the landing ellipses.
+
+    The ok flights are picked column by column (a mask), not copied into a table of their
+    own: a campaign's memory is its result table, once.
+    """
     status = np.array(table.column("status").to_pylist(), dtype=object)
-    ok = table.filter(pa.array(status == "ok"))
+    is_ok = status == "ok"
+    failed = np.flatnonzero(~is_ok)
     failures = [
         {"sample": row["sample"], "status": row["status"], "error": row["error"]}
-        for row in table.select(["sample", "status", "error"]).to_pylist()
-        if row["status"] != "ok"
+        for row in table.select(["sample", "status", "error"]).take(pa.array(failed)).to_pylist()
     ]
+
+    def ok_column(name: str) -> np.ndarray:
+        return _column(table, name, is_ok)
+
     inputs = {}
     for path, distribution in campaign.dispersion.entries:
         sampled = describe(_column(table, path))
@@ -150,17 +160,17 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
         "failures": failures,
         "percentiles": list(PERCENTILES),
         "statistics": {
-            **{name: describe(_column(ok, name)) for name in STATISTICS_QUANTITIES},
+            **{name: describe(ok_column(name)) for name in STATISTICS_QUANTITIES},
             **{
-                f"{body}_{name}": describe(_column(ok, f"{body}_{name}"))
+                f"{body}_{name}": describe(ok_column(f"{body}_{name}"))
                 for body in campaign.bodies
                 for name in BODY_QUANTITIES
             },
         },
-        "landing": landing_ellipses(_column(ok, "landing_x_m"), _column(ok, "landing_y_m")),
+        "landing": landing_ellipses(ok_column("landing_x_m"), ok_column("landing_y_m")),
         # each spent stage's impact points, the same statistics as the vehicle's landing
         "impacts": {
-            body: landing_ellipses(_column(ok, f"{body}_impact_x_m"), _column(ok, f"{body}_impact_y_m"))
+            body: landing_ellipses(ok_column(f"{body}_impact_x_m"), ok_column(f"{body}_impact_y_m"))
             for body in campaign.bodies
         },
         "inputs": inputs,
