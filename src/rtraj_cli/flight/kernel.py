@@ -70,6 +70,13 @@ def _require_numba() -> None:
         raise InputError(NUMBA_MISSING)
 
 
+# Every kernel function divides as IEEE does (numba's "numpy" error model): inf or NaN for a
+# division by zero, rather than Python's ZeroDivisionError, which costs a test before every
+# division (4.5 % of a flight). A flight's numbers are the same; a division by zero, which
+# the force law's guards leave to broken inputs, makes the state NaN and fails the step.
+ERROR_MODEL = "numpy"
+
+
 def _compile(func, cache=True, inline=False, **bindings):
     """Return func compiled by numba, its global names in `bindings` rebound first.
 
@@ -79,7 +86,8 @@ def _compile(func, cache=True, inline=False, **bindings):
     """
     if bindings:
         func = _rebound(func, {**func.__globals__, **bindings})
-    return numba.njit(cache=cache, nogil=True, inline="always" if inline else "never")(func)
+    option = "always" if inline else "never"
+    return numba.njit(cache=cache, nogil=True, inline=option, error_model=ERROR_MODEL)(func)
 
 
 def _rebound(func, namespace: dict):
@@ -103,7 +111,8 @@ def _compile_all(modules, names: Iterable[str], cache=True, inline=(), uncounted
     originals = dict(namespace)
     for name in names:
         option = "always" if name in inline else "never"
-        compiled = numba.njit(cache=cache, nogil=True, inline=option, _nrt=name not in uncounted)
+        compiled = numba.njit(cache=cache, nogil=True, inline=option, _nrt=name not in uncounted,
+                              error_model=ERROR_MODEL)  # fmt: skip
         namespace[name] = compiled(_rebound(originals[name], namespace))
     return namespace
 
@@ -243,7 +252,7 @@ def _build() -> None:
     engine = _compile_all(ENGINE_MODULES, ENGINE_FUNCTIONS, inline=INLINED, uncounted=UNCOUNTED, **physics)
     _ENGINE.update(engine)
     _FLY = driver.bind(
-        compile=lambda function: numba.njit(cache=True, nogil=True)(function),
+        compile=lambda function: numba.njit(cache=True, nogil=True, error_model=ERROR_MODEL)(function),
         segment_parameters=engine["segment_parameters"],
         fly_segment=engine["fly_segment"],
         record_point=engine["record_point"],

@@ -137,8 +137,9 @@ def simulate(
         # points a trajectory keeps
         return kernel.fly_compiled(model, plan, trajectory)
     except ArithmeticError as error:
-        # numba raises Python's errors for a float division by zero: the record of where is
-        # inside the kernel, so the error can only say what
+        # the kernel divides as IEEE does (numba's numpy error model: a division by zero
+        # is inf or NaN, and the step then fails, naming where); an arithmetic error raised
+        # all the same leaves no record of where, so this can only say what
         raise FlightError(
             f"the compiled engine could not fly this configuration ({error}); "
             "--solver reference names the sequence and time where it fails"
