@@ -291,14 +291,14 @@ def test_solver_warnings_are_rtraj_warnings_not_raw(monkeypatch):
 
     from rtraj_cli.flight import scipy_engine
 
-    original = scipy_engine.solve_ivp
+    original = scipy_engine.solve_segment
 
     def warning_solve(*args, **kwargs):
         warnings.warn("lsoda: Repeated convergence failures (perhaps bad Jacobian or tolerances).", UserWarning,
                       stacklevel=2)  # fmt: skip
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(scipy_engine, "solve_ivp", warning_solve)
+    monkeypatch.setattr(scipy_engine, "solve_segment", warning_solve)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a raw warning escaping would raise here
         results = simulate(build_model(load_config(SPACEPORT)))
@@ -311,7 +311,7 @@ def test_solver_warnings_join_the_error_of_a_failed_flight(monkeypatch):
 
     from rtraj_cli.flight import scipy_engine
 
-    original = scipy_engine.solve_ivp
+    original = scipy_engine.solve_segment
 
     def failing_solve(*args, **kwargs):
         warnings.warn("lsoda: Repeated convergence failures", UserWarning, stacklevel=2)
@@ -319,7 +319,7 @@ def test_solver_warnings_join_the_error_of_a_failed_flight(monkeypatch):
         solution.status, solution.message = -1, "Unexpected istate in LSODA."
         return solution
 
-    monkeypatch.setattr(scipy_engine, "solve_ivp", failing_solve)
+    monkeypatch.setattr(scipy_engine, "solve_segment", failing_solve)
     with pytest.raises(FlightError) as caught:
         simulate(build_model(load_config(SPACEPORT)))
     assert "Unexpected istate in LSODA." in str(caught.value)

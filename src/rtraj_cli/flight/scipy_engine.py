@@ -1,19 +1,25 @@
-"""The reference segment engine: scipy's solve_ivp (LSODA by default) with dense output and events.
+"""The reference segment engine: scipy's ODE solvers (LSODA by default) with dense output and events.
 
-One solver call per segment (or per piece of the rail between stops), ended by the
+One integration per segment (or per piece of the rail between stops), ended by the
 events of `rtraj_cli.flight.events`; output points are the solver's steps with
 ``refine - 1`` dense-output points inside each (the seed's oderefine), never a fixed grid
 that could step over an event. The chain driver (`rtraj_cli.flight.driver`) runs as
 Python with this engine's functions bound into it.
+
+`solve_segment` steps scipy's solver as ``solve_ivp(dense_output=True, events=...)``
+does, step for step and root for root (scipy 1.17's ivp.py), so that the results are
+solve_ivp's to the last bit; it leaves out what rtraj does not use (the event states,
+the general OdeSolution lookup) and tests the events with floats rather than small
+arrays, which was a fifth of the spaceport flight's solve.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from itertools import chain
+from itertools import chain, pairwise
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 from scipy.optimize import brentq
 
 from rtraj_cli.flight import driver
@@ -76,21 +82,111 @@ class _StepLimit(Exception):
     """The flight reached MAX_SOLVER_STEPS."""
 
 
-class _StepCounter:
-    """A non-terminal event that never fires: solve_ivp evaluates it once per step, so it
-    counts the steps, and stops the solve (raising _StepLimit) past the flight's budget."""
+SOLVERS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+# the solvers whose dense outputs solve_ivp's OdeSolution looks up from the later step at a
+# step time (its alt_segment)
+_LATER_SEGMENT = ("BDF", "LSODA")
+_EPS = np.finfo(float).eps
 
-    terminal = False
-    direction = 0.0
 
-    def __init__(self, budget: int):
-        self.calls, self.budget = 0, budget
+class SegmentSolution:
+    """What `solve_segment` gives: solve_ivp's result as rtraj uses it."""
 
-    def __call__(self, t: float, s) -> float:
-        self.calls += 1
-        if self.calls > self.budget:
+    def __init__(self, t, y_first, y_last, interpolants, side, t_events, status, message, solver):
+        self.t = t  # the step times [s], the end one the terminal event's
+        self.y_first, self.y_last = y_first, y_last  # the states at t[0] and t[-1]
+        self.interpolants = interpolants  # one dense output per step
+        self.side = side  # how a step time picks its step's dense output (OdeSolution's)
+        self.t_events = t_events  # per event, the times it occurred [s]
+        self.status = status  # 0 the end time reached, 1 a terminal event, -1 the solver failed
+        self.message = message
+        self.nfev, self.njev, self.nlu = solver.nfev, solver.njev, solver.nlu
+
+    def states(self, t: np.ndarray) -> np.ndarray:
+        """Return the dense-output states (n, 6) at the sorted times t, as ``OdeSolution(t).T``.
+
+        Each step's dense output evaluates the times that fall to it in one call, as
+        OdeSolution groups them, so the values are its own to the last bit.
+        """
+        segments = np.searchsorted(self.t, t, side=self.side) - 1
+        np.clip(segments, 0, len(self.interpolants) - 1, out=segments)
+        starts = [0, *(np.flatnonzero(np.diff(segments)) + 1).tolist(), len(t)]
+        interpolants = self.interpolants
+        pieces = [interpolants[segments[a]](t[a:b]) for a, b in pairwise(starts)]
+        # rows in C order, as OdeSolution's transposed are: numpy's sums along rows
+        # (np.einsum in the output columns) follow the memory layout to the last bit
+        return np.ascontiguousarray(np.hstack(pieces).T)
+
+
+def _crossed(before: float, after: float, direction: float) -> bool:
+    # solve_ivp's find_active_events, for one event
+    up = before <= 0 and after >= 0
+    down = before >= 0 and after <= 0
+    return (up and direction > 0) or (down and direction < 0) or ((up or down) and direction == 0)
+
+
+def solve_segment(fun, t0: float, t_end: float, y0: np.ndarray, method: str, rtol: float, atol: float,
+                  max_step: float, events: list, step_budget: int) -> SegmentSolution:  # fmt: skip
+    """Integrate fun from t0 towards t_end as solve_ivp(dense_output=True, events=events) does.
+
+    events : callables event(t, y) with ``terminal`` (bool) and ``direction``; a terminal
+    event ends the integration at its first root. Raises _StepLimit at step step_budget + 1.
+    """
+    t0, t_end = float(t0), float(t_end)
+    solver = SOLVERS[method](fun, t0, y0, t_end, vectorized=False, rtol=rtol, atol=atol, max_step=max_step)
+    directions = [float(event.direction) for event in events]
+    terminal = [bool(event.terminal) for event in events]
+    counts = np.zeros(len(events))
+    limits = np.array([1.0 if stop else np.inf for stop in terminal])
+    g = [event(t0, y0) for event in events]
+    t_events: list[list[float]] = [[] for _ in events]
+    ts, interpolants, y_last = [t0], [], y0
+    status, steps = None, 0
+    while status is None:
+        message = solver.step()
+        if solver.status == "finished":
+            status = 0
+        elif solver.status == "failed":
+            status = -1
+            break
+        steps += 1
+        if steps > step_budget:
             raise _StepLimit
-        return 1.0
+        t_old, t, y = solver.t_old, solver.t, solver.y
+        sol = solver.dense_output()
+        interpolants.append(sol)
+        g_new = [event(t, y) for event in events]
+        active = [i for i in range(len(events)) if _crossed(g[i], g_new[i], directions[i])]
+        if active:
+            # solve_ivp's handle_events
+            active = np.array(active)
+            counts[active] += 1
+            roots = np.asarray([
+                brentq(lambda time, event=events[i], sol=sol: event(time, sol(time)), t_old, t, xtol=4 * _EPS,
+                       rtol=4 * _EPS)
+                for i in active
+            ])  # fmt: skip
+            terminate = bool(np.any(counts[active] >= limits[active]))
+            if terminate:
+                order = np.argsort(roots) if t > t_old else np.argsort(-roots)
+                active, roots = active[order], roots[order]
+                last = np.nonzero(counts[active] >= limits[active])[0][0]
+                active, roots = active[: last + 1], roots[: last + 1]
+            for i, root in zip(active, roots):
+                t_events[i].append(root)
+            if terminate:
+                status = 1
+                t = roots[-1]
+                y = sol(t)
+        g = g_new
+        if len(ts) > 1 and ts[-1] == t:  # a step that ends where the last did: not kept
+            interpolants.pop()
+        else:
+            ts.append(t)
+            y_last = y
+    side = "right" if method in _LATER_SEGMENT else "left"
+    return SegmentSolution(np.array(ts), y0, y_last, interpolants, side, t_events, status,
+                           "A termination event occurred." if status == 1 else message, solver)  # fmt: skip
 
 
 def _output_times(solution, refine: int) -> np.ndarray:
@@ -110,6 +206,8 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
     last = [float(t0)]  # the latest time the force law was evaluated at, for messages
 
     def rhs(t, s):
+        # as floats: the force law's arithmetic on numpy scalars costs half as much again
+        t, s = float(t), s.tolist()
         last[0] = t
         a = accelerations_and_forces(t, s, c)
         return [s[3], s[4], s[5], a.ax, a.ay, a.az]
@@ -122,14 +220,11 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
             return plain(t, s)
 
     events = [_Event(int(kind), bool(stop), constants) for kind, stop in zip(kinds, terminal)]
-    counter = _StepCounter(MAX_SOLVER_STEPS - out.steps + 1)  # + 1: it is also called at the start
     rtol, atol, max_step, refine = out.settings
     y0 = np.asarray(y0, dtype=float)
     try:
-        solution = solve_ivp(
-            rhs, (float(t0), float(t_end)), y0, method=out.method, rtol=rtol, atol=atol,
-            max_step=max_step, events=[*events, counter], dense_output=True,
-        )  # fmt: skip
+        solution = solve_segment(rhs, t0, t_end, y0, out.method, rtol, atol, max_step, events,
+                                 MAX_SOLVER_STEPS - out.steps)  # fmt: skip
     except _StepLimit:
         out.message = f"more than {MAX_SOLVER_STEPS} solver steps"
         return last[0], y0, -1, STEP_LIMIT, np.nan, None
@@ -141,7 +236,7 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
     out.steps += len(solution.t) - 1
     if solution.status == -1:
         out.message = solution.message
-        return float(solution.t[-1]), np.asarray(solution.y[:, -1]), -1, STEP_FAILED, np.nan, None
+        return float(solution.t[-1]), np.asarray(solution.y_last), -1, STEP_FAILED, np.nan, None
     fired, watched = -1, np.nan
     if events:
         for event, times in zip(events, solution.t_events):
@@ -150,9 +245,9 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
             elif not event.terminal and len(times) and watched != watched:
                 watched = float(times[0])
     t = _output_times(solution, refine)
-    states = solution.sol(t).T if len(t) > 1 else solution.y.T
+    states = solution.states(t) if len(t) > 1 else np.array([solution.y_first, solution.y_last])[: len(t)]
     # the event state is the solver's own, not the interpolant's
-    states[0], states[-1] = solution.y[:, 0], solution.y[:, -1]
+    states[0], states[-1] = solution.y_first, solution.y_last
     points = [accelerations_and_forces(ti, si, c) for ti, si in zip(t.tolist(), states.tolist())]
     if fired >= 0:
         settle(fired, states[-1], constants)
