@@ -16,7 +16,9 @@ flown in the same rounds, alternately with this tree, for the sizes in --baselin
 report gives each side's median over the rounds. The children run with one BLAS thread,
 as the command sets. Also timed: one compiled flight (the kernel, summary only), on each
 side, in the same rounds. The load average before and after says whether the machine was
-shared with other work.
+shared with other work. samples.parquet is checked byte for byte across this tree's worker
+counts and rounds, and value for value against the baseline's (the file's encoding is the
+revision's own: floats plain since issue 14).
 """
 
 from __future__ import annotations
@@ -202,9 +204,22 @@ def main() -> None:
                 line.append(f"{name} {elapsed:6.2f} s ({elapsed / n * 1e3:.3f} ms/flight, peak RSS {rss:.0f} MB, "
                             f"{_workers_memory(worker)})")  # fmt: skip
             print(f"N = {n}, W = {workers}: " + "; ".join(line))
+    import io
+
+    import pyarrow.parquet as pq
+
     for n in sizes:
-        files = {r["file"] for key, runs in results.items() if key[1] == n for r in runs}
-        print(f"samples.parquet identical for N = {n} across worker counts, rounds and trees: {len(files) == 1}")
+        for name in trees:
+            files = {r["file"] for key, runs in results.items() if key[0] == name and key[1] == n for r in runs}
+            if files:
+                print(f"{name}: samples.parquet byte-identical for N = {n} across worker counts and rounds: "
+                      f"{len(files) == 1}")  # fmt: skip
+        # across trees the values: the encoding of the file may change between revisions
+        tables = {key[0]: pq.read_table(io.BytesIO(runs[0]["file"])).replace_schema_metadata(None)
+                  for key, runs in results.items() if len(key) == 3 and key[1] == n}  # fmt: skip
+        if len(tables) > 1:
+            first, *others = tables.values()
+            print(f"samples.parquet the same values for N = {n} in both trees: {all(first.equals(t) for t in others)}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

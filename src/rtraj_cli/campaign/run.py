@@ -68,29 +68,29 @@ def run_campaign(
     done = store.open(n, resume)
     todo = [index for index in range(n) if index not in done]
     if progress is not None:
-        progress(len(store.done), store.failed)
+        progress(store.done, store.failed)
     if scheduler is not None and todo:
         chunks = dask_chunks(campaign, todo, scheduler)
     elif workers > 1 and len(todo) > 1:
         chunks = pool_chunks(campaign, todo, min(workers, len(todo)))
     else:
         chunks = serial_chunks(campaign, todo)
-    resumed = len(store.done)
+    resumed = store.done
     try:
         with closing(chunks):
             for results in chunks:
                 store.add(results)
                 if progress is not None:
-                    progress(len(store.done), store.failed)
+                    progress(store.done, store.failed)
     except KeyboardInterrupt:
         raise CampaignInterrupted(
-            f"interrupted: {len(store.done)} of {n} samples are kept in {store.parts}; "
-            f"run the same command with --resume to fly the other {n - len(store.done)}"
+            f"interrupted: {store.done} of {n} samples are kept in {store.parts}; "
+            f"run the same command with --resume to fly the other {n - store.done}"
         ) from None
     except WorkerLost as error:
         raise WorkerLost(
-            f"{error}: {len(store.done)} of {n} samples are kept in {store.parts}; "
-            f"run the same command with --resume to fly the other {n - len(store.done)}"
+            f"{error}: {store.done} of {n} samples are kept in {store.parts}; "
+            f"run the same command with --resume to fly the other {n - store.done}"
         ) from None
     samples = store.finish(n)
     statistics = campaign_statistics(samples, campaign)
@@ -102,7 +102,7 @@ def run_campaign(
             "with --resume to write the results"
         ) from None
     return CampaignOutcome(
-        samples, statistics, len(store.done) - resumed, time.perf_counter() - started
+        samples, statistics, store.done - resumed, time.perf_counter() - started
     )
 
 

@@ -130,8 +130,12 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
     The ok flights are picked column by column (a mask), not copied into a table of their
     own: a campaign's memory is its result table, once.
     """
-    status = np.array(table.column("status").to_pylist(), dtype=object)
-    is_ok = status == "ok"
+    import pyarrow.compute as pc  # loaded anyway by Arrow's take (the failures below)
+
+    # the statuses compared in Arrow: as a list of Python strings they were the largest
+    # thing a campaign held beyond its table (80 bytes a sample)
+    status = table.column("status")
+    is_ok = pc.equal(status, "ok").to_numpy(zero_copy_only=False)
     failed = np.flatnonzero(~is_ok)
     failures = [
         {"sample": row["sample"], "status": row["status"], "error": row["error"]}
@@ -156,7 +160,7 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
         "rtraj_version": __version__,
         "seed": campaign.seed,
         "samples": table.num_rows,
-        "counts": {name: int((status == name).sum()) for name in STATUSES},
+        "counts": {name: int(pc.sum(pc.equal(status, name)).as_py() or 0) for name in STATUSES},
         "failures": failures,
         "percentiles": list(PERCENTILES),
         "statistics": {

@@ -34,6 +34,7 @@ from rtraj_cli.io.results import (
     map_files,
     read_json,
     write_atomic,
+    write_parquet,
 )
 
 PARTS_DIR = ".parts"
@@ -67,7 +68,9 @@ class CampaignStore:
             "solver": campaign.solver,
             "config": campaign.config_toml,
         }
-        self.done: set[int] = set()
+        # which samples are finished, one byte a sample (a set of ints was 130 bytes a sample)
+        self._finished = np.zeros(0, dtype=bool)
+        self.done = 0  # samples finished, each counted once
         self.failed = 0
         self._tables: list[pa.Table] = []
 
@@ -101,20 +104,28 @@ class CampaignStore:
                 self._check_manifest(self._samples_manifest(samples), samples)
                 self._tables.append(table)
         self.extends = extends
-        for table in self._tables:
-            self.done.update(table.column("sample").to_pylist())
-            self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
-        if self.done and max(self.done) >= n:
+        held = [table.column("sample").to_numpy() for table in self._tables]
+        highest = max((int(samples.max()) for samples in held if len(samples)), default=-1)
+        if highest >= n:
             raise InputError(
-                f"-n {n}: {self.outdir} already holds samples up to index {max(self.done)}; "
-                f"give -n {max(self.done) + 1} or more to resume it"
+                f"-n {n}: {self.outdir} already holds samples up to index {highest}; "
+                f"give -n {highest + 1} or more to resume it"
             )
+        self._finished = np.zeros(n, dtype=bool)
+        for table, samples in zip(self._tables, held):
+            self._mark(samples)
+            self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
         self.parts.mkdir(parents=True, exist_ok=True)
         manifest = self.parts / MANIFEST_FILE
         if not manifest.exists():
             text = json.dumps({**self.manifest, EXTENDS_KEY: extends}, indent=2) + "\n"
             write_atomic(manifest, lambda p: p.write_text(text))
-        return set(self.done)
+        return set(np.flatnonzero(self._finished).tolist())
+
+    def _mark(self, samples: np.ndarray) -> None:
+        """Count the samples not finished before as finished."""
+        self.done += int(np.count_nonzero(~self._finished[samples]))
+        self._finished[samples] = True
 
     def _read_manifest(self) -> dict:
         path = self.parts / MANIFEST_FILE
@@ -165,7 +176,7 @@ class CampaignStore:
         for index, trajectory in chunk.trajectories:
             table = arrow_table(trajectory, TRAJECTORY_UNITS, {"rtraj_version": __version__, "sample": str(index)})
             path = self.parts / TRAJECTORIES_DIR / f"sample={index}" / "trajectory.parquet"
-            write_atomic(path, lambda p, t=table: pq.write_table(t, p))
+            write_atomic(path, lambda p, t=table: write_parquet(t, p))
         table = chunk.table
         samples = table.column("sample").to_numpy()
         # a part is read back only by --resume: written plain (no compression, dictionaries or
@@ -174,18 +185,23 @@ class CampaignStore:
                      lambda p: pq.write_table(table, p, compression="none", use_dictionary=False,
                                               write_statistics=False))  # fmt: skip
         self._tables.append(table)
-        self.done.update(samples.tolist())
+        self._mark(samples)
         self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
 
     def finish(self, n: int) -> pa.Table:
         """Merge every finished sample into samples.parquet, sorted by index; return the table."""
-        table = pa.concat_tables(self._tables) if self._tables else self.schema.empty_table()
-        # sorted by sample, each once: a sample can be both in samples.parquet and in a part
-        # (killed while merging); its first copy is kept. One copy of the rows, made once:
-        # the parts are let go as it is made
+        # the parts in the order of their samples: as they are, without a copy, when that
+        # orders every sample once (Parquet's bytes do not depend on how a table is chunked)
+        tables = sorted(self._tables, key=lambda part: part.column("sample")[0].as_py() if part.num_rows else -1)
         self._tables = []
-        _, first = np.unique(table.column("sample").to_numpy(), return_index=True)
-        table = table.take(first).combine_chunks()
+        table = pa.concat_tables(tables) if tables else self.schema.empty_table()
+        del tables
+        samples = table.column("sample").to_numpy()
+        if np.any(np.diff(samples) <= 0):
+            # a sample can be both in samples.parquet and in a part (killed while merging):
+            # sorted, its first copy kept
+            _, first = np.unique(samples, return_index=True)
+            table = table.take(first)
         if table.num_rows != n:
             raise RuntimeError(f"{table.num_rows} samples finished, {n} expected")
         metadata = {
@@ -207,7 +223,9 @@ class CampaignStore:
         merge = (TRAJECTORIES_DIR,) if self.extends else ()
         with ResultSet(self.outdir, CAMPAIGN_SET, merge=merge) as result_set:
             staging = result_set.staging
-            write_atomic(staging / SAMPLES_FILE, lambda p: pq.write_table(samples, p))
+            # floats plain, as in every result file: dictionaries of 100,000 distinct values
+            # made the write seven times slower (0.35 s) and the file a fifth larger
+            write_atomic(staging / SAMPLES_FILE, lambda p: write_parquet(samples, p))
             write_atomic(staging / DISPERSION_FILE, lambda p: p.write_text(dispersion_text))
             flown = self.parts / TRAJECTORIES_DIR
             if flown.is_dir():
