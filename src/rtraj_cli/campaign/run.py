@@ -24,6 +24,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from rtraj_cli import interrupts
 from rtraj_cli.campaign.executors import WorkerLost, dask_chunks, pool_chunks, serial_chunks
 from rtraj_cli.campaign.samples import Campaign
 from rtraj_cli.campaign.statistics import campaign_statistics
@@ -82,6 +83,7 @@ def run_campaign(
                 store.add(results)
                 if progress is not None:
                     progress(store.done, store.failed)
+                interrupts.check()
     except KeyboardInterrupt:
         raise CampaignInterrupted(
             f"interrupted: {store.done} of {n} samples are kept in {store.parts}; "

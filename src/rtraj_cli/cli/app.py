@@ -17,7 +17,7 @@ from typing import Annotated
 import typer
 from typer.core import TyperGroup
 
-from rtraj_cli import __version__
+from rtraj_cli import __version__, interrupts
 from rtraj_cli.cli.console import (
     DEBUG,
     pause_collector,
@@ -268,6 +268,7 @@ def run(
         with integration_progress(show_progress) as progress:
             results = simulate(model, progress=progress)
     solve_time = time.perf_counter() - solve_started
+    interrupts.check()  # an interrupt the kernel's loading swallowed: nothing is written
     results.summary["solver"]["wall_time_s"] = solve_time
     with ResultSet(target, RUN_SET) as result_set:  # the old set stays until the new is whole
         write_results(result_set.staging, results, config_to_dict(cfg))
@@ -426,14 +427,26 @@ def register(app: typer.Typer) -> None:
 
 def _terminate(signum, frame):
     # SIGTERM (a batch system's kill, a CI timeout) takes the path of Ctrl-C: the result set
-    # being written is removed and the old one kept (rtraj_cli.io.result_sets)
+    # being written is removed and the old one kept (rtraj_cli.io.result_sets). Noted too,
+    # in case the code interrupted swallows the exception (rtraj_cli.interrupts)
+    interrupts.note()
     raise KeyboardInterrupt
+
+
+def _unraisable(unraisable) -> None:
+    # an interrupt raised in a ctypes callback is "unraisable": Python would print it with
+    # a traceback; _terminate noted it, and interrupts.check raises it where it can be
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        return
+    sys.__unraisablehook__(unraisable)
 
 
 def main() -> None:
     """Entry point of the ``rtraj`` console script."""
     pause_collector()  # until the command starts (console.quick_imports says why)
     signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGINT, _terminate)
+    sys.unraisablehook = _unraisable
     try:
         app()
     except SystemExit as done:

@@ -72,6 +72,13 @@ def reports_errors(command):
                 raise
             stderr.print(f"rtraj: error: {error}", markup=False, highlight=False, soft_wrap=True)
             raise typer.Exit(error.exit_code) from None
+        except KeyboardInterrupt:
+            # Ctrl-C or SIGTERM outside a campaign's own handling; typer would end with
+            # status 130 and not a word
+            if DEBUG["enabled"]:
+                raise
+            stderr.print("rtraj: error: interrupted", markup=False, highlight=False, soft_wrap=True)
+            raise typer.Exit(130) from None
         except OSError as error:
             # a path the readers' own checks did not foresee (a name too long, a loop of
             # links, a full disk): still one line naming the file, exit 2

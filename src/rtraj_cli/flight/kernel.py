@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rtraj_cli import interrupts
 from rtraj_cli.errors import FlightError, InputError
 from rtraj_cli.flight import chunk, compile_cache, compiled_engine, dopri, driver, events, record
 from rtraj_cli.flight.characteristics import FlightResults, columns_from_points
@@ -270,6 +271,7 @@ def ensure_chunk_compiled() -> None:
             (chunk,), ("_constants", "_scaled_curves", "fly_chunk"), fly_plan=_FLY,
             new_output=numba.njit(cache=True, nogil=True)(compiled_engine.new_output),
         )["fly_chunk"]  # fmt: skip
+        interrupts.check()
 
 
 def fly_chunk(*arguments) -> None:
@@ -383,6 +385,7 @@ def ensure_compiled(announce: bool = True) -> float:
             flush=True,
         )
     _build()
+    interrupts.check()  # one that llvmlite's cache callbacks swallowed (rtraj_cli.interrupts)
     return time.perf_counter() - started
 
 
