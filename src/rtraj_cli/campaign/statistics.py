@@ -130,17 +130,13 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
     The ok flights are picked column by column (a mask), not copied into a table of their
     own: a campaign's memory is its result table, once.
     """
-    import pyarrow.compute as pc  # loaded anyway by Arrow's take (the failures below)
-
-    # the statuses compared in Arrow: as a list of Python strings they were the largest
-    # thing a campaign held beyond its table (80 bytes a sample)
-    status = table.column("status")
-    is_ok = pc.equal(status, "ok").to_numpy(zero_copy_only=False)
+    # without pyarrow.compute, whose import is 40-55 ms of a campaign
+    status = np.array(table.column("status").to_pylist(), dtype=object)
+    is_ok = status == "ok"
     failed = np.flatnonzero(~is_ok)
-    failures = [
-        {"sample": row["sample"], "status": row["status"], "error": row["error"]}
-        for row in table.select(["sample", "status", "error"]).take(pa.array(failed)).to_pylist()
-    ]
+    samples = table.column("sample").to_numpy()
+    errors = table.column("error").to_pylist() if len(failed) else []
+    failures = [{"sample": int(samples[i]), "status": status[i], "error": errors[i]} for i in failed.tolist()]
 
     def ok_column(name: str) -> np.ndarray:
         return _column(table, name, is_ok)
@@ -160,7 +156,7 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
         "rtraj_version": __version__,
         "seed": campaign.seed,
         "samples": table.num_rows,
-        "counts": {name: int(pc.sum(pc.equal(status, name)).as_py() or 0) for name in STATUSES},
+        "counts": {name: int((status == name).sum()) for name in STATUSES},
         "failures": failures,
         "percentiles": list(PERCENTILES),
         "statistics": {
