@@ -204,8 +204,7 @@ def main() -> None:
                 line.append(f"{name} {elapsed:6.2f} s ({elapsed / n * 1e3:.3f} ms/flight, peak RSS {rss:.0f} MB, "
                             f"{_workers_memory(worker)})")  # fmt: skip
             print(f"N = {n}, W = {workers}: " + "; ".join(line))
-    import io
-
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     for n in sizes:
@@ -215,9 +214,12 @@ def main() -> None:
                 print(f"{name}: samples.parquet byte-identical for N = {n} across worker counts and rounds: "
                       f"{len(files) == 1}")  # fmt: skip
         # across trees the values: the encoding of the file may change between revisions
-        tables = {key[0]: pq.read_table(io.BytesIO(runs[0]["file"])).replace_schema_metadata(None)
-                  for key, runs in results.items() if len(key) == 3 and key[1] == n}  # fmt: skip
-        if len(tables) > 1:
+        # read from Arrow buffers, not a Python file object: Arrow's reader threads calling
+        # back into Python aborted the interpreter's exit once (after a 100,000-flight run)
+        flown = {key: runs for key, runs in results.items() if len(key) == 3 and key[1] == n}
+        if len({key[0] for key in flown}) > 1:
+            tables = {key[0]: pq.read_table(pa.BufferReader(runs[0]["file"])).replace_schema_metadata(None)
+                      for key, runs in flown.items()}  # fmt: skip
             first, *others = tables.values()
             print(f"samples.parquet the same values for N = {n} in both trees: {all(first.equals(t) for t in others)}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
