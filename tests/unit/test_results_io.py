@@ -67,3 +67,28 @@ def test_parquet_floats_are_written_plain_and_read_back_bit_for_bit(tmp_path):
     chunks = pq.read_metadata(tmp_path / "t.parquet").row_group(0)
     dictionary = {chunks.column(i).path_in_schema: chunks.column(i).has_dictionary_page for i in range(3)}
     assert dictionary == {"t": False, "seq": True, "name": True}
+
+
+def test_a_parquet_files_bytes_do_not_depend_on_how_its_table_is_chunked(tmp_path):
+    # A campaign writes its parts as they came, one chunk each, without merging them into
+    # one (campaign/store.py, finish): samples.parquet is then the same file for one worker
+    # and for two, whose chunks differ, only if the writer's bytes ignore the chunking.
+    import numpy as np
+    import pyarrow as pa
+
+    from rtraj_cli.io.results import write_parquet
+
+    rng = np.random.default_rng(7)
+    n = 20_000
+    table = pa.table({
+        "sample": np.arange(n), "status": ["ok"] * (n - 3) + ["failed"] * 3,
+        "error": [None] * (n - 3) + ["sequence 2 (boost): a message"] * 3,
+        "apogee_m": rng.normal(1e4, 50.0, n), "steps": rng.integers(100, 3000, n),
+    })  # fmt: skip
+    write_parquet(table, tmp_path / "one.parquet")
+    cuts = np.sort(rng.choice(np.arange(1, n), size=57, replace=False))
+    pieces = [table.slice(a, b - a) for a, b in zip([0, *cuts], [*cuts, n], strict=True)]
+    chunked = pa.concat_tables(pieces)
+    assert chunked.column("apogee_m").num_chunks == 58
+    write_parquet(chunked, tmp_path / "chunked.parquet")
+    assert (tmp_path / "one.parquet").read_bytes() == (tmp_path / "chunked.parquet").read_bytes()
