@@ -38,6 +38,16 @@ def fly(config, overrides=()):
     return simulate(build_model(config), "compiled", trajectory=False)
 
 
+def fly_thrust_scales(raw: dict, scales) -> list:
+    """Return the flights of a configuration dict with its first stage's thrust scaled by
+    each factor in turn (raw keeps the last)."""
+    flights = []
+    for scale in scales:
+        raw["stages"][0]["thrust_scale"] = scale
+        flights.append(fly(raw))
+    return flights
+
+
 def stack(records: list[FlightRecord], plans) -> tuple[np.ndarray, ...]:
     """Return the records stacked as a chunk, with the samples' segment end times and levels."""
     return (
@@ -134,11 +144,7 @@ def test_a_drag_table_flown_outside_its_mach_range_warns_in_the_samples_that_lea
     short = [(m / 10, 0.45 + 0.01 * m) for m in range(13)]  # Mach 0 .. 1.2
     raw["stages"][0]["drag_curve"] = write_curve(tmp_path, "short.csv", "mach,cd", short)
     nominal = fly(raw)
-    flights = []
-    for scale in (0.9, 1.0, 1.08):
-        raw["stages"][0]["thrust_scale"] = scale
-        flights.append(fly(raw))
-    values = assert_rows_equal(nominal, flights)
+    values = assert_rows_equal(nominal, fly_thrust_scales(raw, (0.9, 1.0, 1.08)))
     outside = ["flown outside the drag table's 0..1.2" in w for w in values["warnings"]]
     assert outside == [False, True, True]
 
@@ -166,11 +172,7 @@ def test_the_wind_profile_top_warns_in_the_samples_above_it(tmp_path):
     table.write_text("altitude_m,speed_m_s,from_deg\n0,3.0,240\n1500,6.5,255\n4800,11.0,270\n")
     raw = one_stage_raw(model="table", file=str(table))
     nominal = fly(raw)
-    flights = []
-    for scale in (0.95, 1.0, 1.05):
-        raw["stages"][0]["thrust_scale"] = scale
-        flights.append(fly(raw))
-    values = assert_rows_equal(nominal, flights)
+    values = assert_rows_equal(nominal, fly_thrust_scales(raw, (0.95, 1.0, 1.05)))
     held = ["wind there was held at its last value" in w for w in values["warnings"]]
     assert held[0] is False and held[2] is True
     assert all(("wind.csv" in w) == h for w, h in zip(values["warnings"], held))

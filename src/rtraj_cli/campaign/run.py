@@ -66,8 +66,7 @@ def run_campaign(
     """
     started = time.perf_counter()
     store = CampaignStore(outdir, campaign)
-    done = store.open(n, resume)
-    todo = [index for index in range(n) if index not in done]
+    todo = store.open(n, resume)
     if progress is not None:
         progress(store.done, store.failed)
     if scheduler is not None and todo:

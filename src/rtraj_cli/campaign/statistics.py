@@ -134,9 +134,10 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
     status = np.array(table.column("status").to_pylist(), dtype=object)
     is_ok = status == "ok"
     failed = np.flatnonzero(~is_ok)
-    samples = table.column("sample").to_numpy()
-    errors = table.column("error").to_pylist() if len(failed) else []
-    failures = [{"sample": int(samples[i]), "status": status[i], "error": errors[i]} for i in failed.tolist()]
+    failures = []
+    if len(failed):
+        samples, errors = table.column("sample").to_numpy(), table.column("error").to_pylist()
+        failures = [{"sample": int(samples[i]), "status": status[i], "error": errors[i]} for i in failed.tolist()]
 
     def ok_column(name: str) -> np.ndarray:
         return _column(table, name, is_ok)

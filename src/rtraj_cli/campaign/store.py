@@ -74,8 +74,9 @@ class CampaignStore:
         self.failed = 0
         self._tables: list[pa.Table] = []
 
-    def open(self, n: int, resume: bool) -> set[int]:
-        """Prepare the directory; return the sample indices already finished (on --resume).
+    def open(self, n: int, resume: bool) -> list[int]:
+        """Prepare the directory; return the indices of the samples still to fly (all of
+        0..n-1 but those finished before, on --resume).
 
         Nothing of an earlier campaign is removed here: its set is replaced at the end.
         """
@@ -120,7 +121,7 @@ class CampaignStore:
         if not manifest.exists():
             text = json.dumps({**self.manifest, EXTENDS_KEY: extends}, indent=2) + "\n"
             write_atomic(manifest, lambda p: p.write_text(text))
-        return set(np.flatnonzero(self._finished).tolist())
+        return np.flatnonzero(~self._finished).tolist()
 
     def _mark(self, samples: np.ndarray) -> None:
         """Count the samples not finished before as finished."""

@@ -99,7 +99,7 @@ class SegmentSolution:
         self.side = side  # how a step time picks its step's dense output (OdeSolution's)
         self.t_events = t_events  # per event, the times it occurred [s]
         self.status = status  # 0 the end time reached, 1 a terminal event, -1 the solver failed
-        self.message = message
+        self.message = message  # the solver's last, read when it failed
         self.nfev, self.njev, self.nlu = solver.nfev, solver.njev, solver.nlu
 
     def states(self, t: np.ndarray) -> np.ndarray:
@@ -185,8 +185,7 @@ def solve_segment(fun, t0: float, t_end: float, y0: np.ndarray, method: str, rto
             ts.append(t)
             y_last = y
     side = "right" if method in _LATER_SEGMENT else "left"
-    return SegmentSolution(np.array(ts), y0, y_last, interpolants, side, t_events, status,
-                           "A termination event occurred." if status == 1 else message, solver)  # fmt: skip
+    return SegmentSolution(np.array(ts), y0, y_last, interpolants, side, t_events, status, message, solver)
 
 
 def _output_times(solution, refine: int) -> np.ndarray:
@@ -245,7 +244,7 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
             elif not event.terminal and len(times) and watched != watched:
                 watched = float(times[0])
     t = _output_times(solution, refine)
-    states = solution.states(t) if len(t) > 1 else np.array([solution.y_first, solution.y_last])[: len(t)]
+    states = solution.states(t) if len(t) > 1 else np.array([solution.y_first])  # no step taken
     # the event state is the solver's own, not the interpolant's
     states[0], states[-1] = solution.y_first, solution.y_last
     points = [accelerations_and_forces(ti, si, c) for ti, si in zip(t.tolist(), states.tolist())]
