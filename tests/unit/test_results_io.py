@@ -49,8 +49,9 @@ def test_written_files_follow_the_umask_not_mkstemps_private_mode(tmp_path):
 
 def test_parquet_floats_are_written_plain_and_read_back_bit_for_bit(tmp_path):
     """write_parquet: float columns without a dictionary page (their values hardly repeat:
-    it cost most of a trajectory's write), the others dictionary-encoded; values, types,
-    units and metadata as given."""
+    it cost most of a trajectory's write), nor the columns named unique (a campaign's sample
+    numbers: the pages of a dictionary-encoded column wait in memory for its dictionary), the
+    others dictionary-encoded; values, types, units and metadata as given."""
     import numpy as np
     import pyarrow.parquet as pq
 
@@ -58,15 +59,15 @@ def test_parquet_floats_are_written_plain_and_read_back_bit_for_bit(tmp_path):
 
     rng = np.random.default_rng(1)
     columns = {"t": rng.random(500), "seq": np.repeat(np.arange(1, 6, dtype=np.int8), 100),
-               "name": np.array(["launch", "apogee"] * 250)}  # fmt: skip
-    table = arrow_table(columns, {"t": "s", "seq": "1", "name": ""}, {"rtraj_version": "x"})
-    write_parquet(table, tmp_path / "t.parquet")
+               "name": np.array(["launch", "apogee"] * 250), "sample": np.arange(500)}  # fmt: skip
+    table = arrow_table(columns, {"t": "s", "seq": "1", "name": "", "sample": "1"}, {"rtraj_version": "x"})
+    write_parquet(table, tmp_path / "t.parquet", unique=("sample",))
     back = pq.read_table(tmp_path / "t.parquet")
     assert back.equals(table) and back.schema.metadata[b"rtraj_version"] == b"x"
     assert back.schema.field("t").metadata == {b"unit": b"s"}
     chunks = pq.read_metadata(tmp_path / "t.parquet").row_group(0)
-    dictionary = {chunks.column(i).path_in_schema: chunks.column(i).has_dictionary_page for i in range(3)}
-    assert dictionary == {"t": False, "seq": True, "name": True}
+    dictionary = {chunks.column(i).path_in_schema: chunks.column(i).has_dictionary_page for i in range(4)}
+    assert dictionary == {"t": False, "seq": True, "name": True, "sample": False}
 
 
 def test_a_parquet_files_bytes_do_not_depend_on_how_its_table_is_chunked(tmp_path):
@@ -85,10 +86,10 @@ def test_a_parquet_files_bytes_do_not_depend_on_how_its_table_is_chunked(tmp_pat
         "error": [None] * (n - 3) + ["sequence 2 (boost): a message"] * 3,
         "apogee_m": rng.normal(1e4, 50.0, n), "steps": rng.integers(100, 3000, n),
     })  # fmt: skip
-    write_parquet(table, tmp_path / "one.parquet")
+    write_parquet(table, tmp_path / "one.parquet", unique=("sample",))
     cuts = np.sort(rng.choice(np.arange(1, n), size=57, replace=False))
     pieces = [table.slice(a, b - a) for a, b in zip([0, *cuts], [*cuts, n], strict=True)]
     chunked = pa.concat_tables(pieces)
     assert chunked.column("apogee_m").num_chunks == 58
-    write_parquet(chunked, tmp_path / "chunked.parquet")
+    write_parquet(chunked, tmp_path / "chunked.parquet", unique=("sample",))
     assert (tmp_path / "one.parquet").read_bytes() == (tmp_path / "chunked.parquet").read_bytes()

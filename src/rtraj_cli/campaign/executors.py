@@ -17,7 +17,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
@@ -25,9 +25,11 @@ from rtraj_cli.campaign.samples import Campaign, ChunkResult, run_chunk
 from rtraj_cli.errors import InputError, RtrajError
 
 # Samples per part file, at most: about a second of flying on each path, so that an
-# interruption loses little and part files stay few (a reference flight takes ~0.1 s,
-# a compiled one ~1 ms).
-MAX_CHUNK = {"reference": 10, "compiled": 500}
+# interruption loses little and part files stay few (a reference flight takes ~0.1 s, a
+# compiled one 0.4 ms on the batch path and ~1 ms sample by sample). Each part the campaign
+# holds costs some 45 kB of Arrow's bookkeeping beside its rows: 0.09 kB a sample in parts
+# of 500, 0.045 in parts of 1000.
+MAX_CHUNK = {"reference": 10, "compiled": 1000}
 # fork where it is safe and the default of old (Linux); spawn elsewhere (macOS's fork can
 # crash system libraries, Windows has none)
 START_METHOD = "fork" if sys.platform == "linux" else "spawn"
@@ -52,13 +54,17 @@ def default_workers(solver: str, samples: int, cores: int | None = None) -> int:
     return cores if saved > POOL_START_S else 1
 
 
-def make_chunks(indices: list[int], parallelism: int, solver: str = "reference") -> list[list[int]]:
-    """Return the indices in chunks: about 8 per worker, at most MAX_CHUNK[solver] samples each."""
+def make_chunks(indices: Sequence[int], parallelism: int, solver: str = "reference") -> list[Sequence[int]]:
+    """Return the indices in chunks: about 8 per worker, at most MAX_CHUNK[solver] samples each.
+
+    Slices of ``indices``: of an array (CampaignStore.open's), views, each sent to its
+    worker as an array, so that the chunks waiting in a pool hold no Python int a sample.
+    """
     size = max(1, min(MAX_CHUNK[solver], math.ceil(len(indices) / (8 * max(1, parallelism)))))
     return [indices[k : k + size] for k in range(0, len(indices), size)]
 
 
-def serial_chunks(campaign: Campaign, indices: list[int]) -> Iterator[ChunkResult]:
+def serial_chunks(campaign: Campaign, indices: Sequence[int]) -> Iterator[ChunkResult]:
     """Yield the samples flown in this process, a chunk at a time."""
     for chunk in make_chunks(indices, 1, campaign.solver):
         yield run_chunk(campaign, chunk)
@@ -104,7 +110,7 @@ class WorkerLost(RtrajError):
 
 
 def pool_chunks(
-    campaign: Campaign, indices: list[int], workers: int
+    campaign: Campaign, indices: Sequence[int], workers: int
 ) -> Iterator[ChunkResult]:
     """Yield the samples flown by a pool of ``workers`` processes, a chunk at a time."""
     executor = ProcessPoolExecutor(
@@ -142,7 +148,7 @@ def pool_chunks(
 
 
 def dask_chunks(
-    campaign: Campaign, indices: list[int], address: str
+    campaign: Campaign, indices: Sequence[int], address: str
 ) -> Iterator[ChunkResult]:
     """Yield the samples flown on the Dask cluster whose scheduler is at ``address``."""
     try:

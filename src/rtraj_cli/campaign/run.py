@@ -69,7 +69,7 @@ def run_campaign(
     todo = store.open(n, resume)
     if progress is not None:
         progress(store.done, store.failed)
-    if scheduler is not None and todo:
+    if scheduler is not None and len(todo):
         chunks = dask_chunks(campaign, todo, scheduler)
     elif workers > 1 and len(todo) > 1:
         chunks = pool_chunks(campaign, todo, min(workers, len(todo)))

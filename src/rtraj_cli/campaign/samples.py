@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import signal
 import threading
+from collections.abc import Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -124,6 +125,10 @@ class ChunkResult:
 
     table: pa.Table
     trajectories: list[tuple[int, dict[str, np.ndarray]]]
+
+
+UNIQUE_COLUMNS = ("sample", "stochastic_seed")
+"""The columns of samples.parquet whose values do not repeat (stored without a dictionary)."""
 
 
 def samples_schema(paths: list[str], result_columns: tuple[str, ...] = RESULT_COLUMNS) -> pa.Schema:
@@ -309,12 +314,13 @@ def _fly(model, campaign: Campaign):
     return simulate(model)
 
 
-def run_chunk(campaign: Campaign, indices: list[int]) -> ChunkResult:
+def run_chunk(campaign: Campaign, indices: Sequence[int]) -> ChunkResult:
     """Return the samples of one chunk flown in order (the unit of work of every executor).
 
     On the batch path (`rtraj_cli.campaign.batch`) where it covers the campaign, else
-    sample by sample: the same rows either way.
+    sample by sample: the same rows either way. indices : a list or an array of ints.
     """
+    indices = np.asarray(indices, dtype=np.int64).tolist()  # Python ints, as the seeds take them
     schema = samples_schema(campaign.dispersion.paths, campaign.result_columns)
     if campaign.solver == "compiled":
         from rtraj_cli.campaign import batch

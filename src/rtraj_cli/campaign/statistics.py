@@ -120,8 +120,23 @@ def running_statistics(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 
 def _column(table: pa.Table, name: str, rows: np.ndarray | None = None) -> np.ndarray:
     """Return a column as floats (NaN for null), of the rows selected by a mask if given."""
-    values = table.column(name).to_numpy(zero_copy_only=False).astype(float)
+    values = table.column(name).to_numpy(zero_copy_only=False).astype(float, copy=False)
     return values if rows is None else values[rows]
+
+
+def _status_codes(column: pa.ChunkedArray) -> np.ndarray:
+    """Return each sample's status as its index in STATUSES, one byte a sample.
+
+    Chunk by chunk, without pyarrow.compute (whose import is 40-55 ms of a campaign): a
+    Python string a sample, as a list, was 70 bytes a sample while it lived.
+    """
+    code = {name: i for i, name in enumerate(STATUSES)}
+    codes = np.empty(len(column), dtype=np.int8)
+    start = 0
+    for chunk in column.chunks:
+        codes[start : start + len(chunk)] = [code[name] for name in chunk.to_pylist()]
+        start += len(chunk)
+    return codes
 
 
 def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
@@ -130,14 +145,14 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
     The ok flights are picked column by column (a mask), not copied into a table of their
     own: a campaign's memory is its result table, once.
     """
-    # without pyarrow.compute, whose import is 40-55 ms of a campaign
-    status = np.array(table.column("status").to_pylist(), dtype=object)
-    is_ok = status == "ok"
+    status = _status_codes(table.column("status"))
+    is_ok = status == STATUSES.index("ok")
     failed = np.flatnonzero(~is_ok)
     failures = []
     if len(failed):
         samples, errors = table.column("sample").to_numpy(), table.column("error").to_pylist()
-        failures = [{"sample": int(samples[i]), "status": status[i], "error": errors[i]} for i in failed.tolist()]
+        failures = [{"sample": int(samples[i]), "status": STATUSES[status[i]], "error": errors[i]}
+                    for i in failed.tolist()]  # fmt: skip
 
     def ok_column(name: str) -> np.ndarray:
         return _column(table, name, is_ok)
@@ -157,7 +172,7 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
         "rtraj_version": __version__,
         "seed": campaign.seed,
         "samples": table.num_rows,
-        "counts": {name: int((status == name).sum()) for name in STATUSES},
+        "counts": {name: int((status == code).sum()) for code, name in enumerate(STATUSES)},
         "failures": failures,
         "percentiles": list(PERCENTILES),
         "statistics": {

@@ -20,7 +20,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from rtraj_cli import __version__
-from rtraj_cli.campaign.samples import Campaign, ChunkResult, samples_schema
+from rtraj_cli.campaign.samples import UNIQUE_COLUMNS, Campaign, ChunkResult, samples_schema
 from rtraj_cli.columns import TRAJECTORY_UNITS
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.result_sets import ResultSet, SetSpec
@@ -74,9 +74,10 @@ class CampaignStore:
         self.failed = 0
         self._tables: list[pa.Table] = []
 
-    def open(self, n: int, resume: bool) -> list[int]:
+    def open(self, n: int, resume: bool) -> np.ndarray:
         """Prepare the directory; return the indices of the samples still to fly (all of
-        0..n-1 but those finished before, on --resume).
+        0..n-1 but those finished before, on --resume), as an array (8 bytes a sample, where
+        a list of Python ints is 40).
 
         Nothing of an earlier campaign is removed here: its set is replaced at the end.
         """
@@ -121,7 +122,7 @@ class CampaignStore:
         if not manifest.exists():
             text = json.dumps({**self.manifest, EXTENDS_KEY: extends}, indent=2) + "\n"
             write_atomic(manifest, lambda p: p.write_text(text))
-        return np.flatnonzero(~self._finished).tolist()
+        return np.flatnonzero(~self._finished)
 
     def _mark(self, samples: np.ndarray) -> None:
         """Count the samples not finished before as finished."""
@@ -226,7 +227,7 @@ class CampaignStore:
             staging = result_set.staging
             # floats plain, as in every result file: dictionaries of 100,000 distinct values
             # made the write seven times slower (0.35 s) and the file a fifth larger
-            write_atomic(staging / SAMPLES_FILE, lambda p: write_parquet(samples, p))
+            write_atomic(staging / SAMPLES_FILE, lambda p: write_parquet(samples, p, UNIQUE_COLUMNS))
             write_atomic(staging / DISPERSION_FILE, lambda p: p.write_text(dispersion_text))
             flown = self.parts / TRAJECTORIES_DIR
             if flown.is_dir():

@@ -11,7 +11,7 @@ import dataclasses
 import json
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -102,15 +102,20 @@ def arrow_table(columns: dict, units: dict[str, str], metadata: dict[str, str]) 
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
-def write_parquet(table: pa.Table, path: Path) -> None:
-    """Write a table as Parquet, dictionary-encoding only its columns that are not floats.
+def write_parquet(table: pa.Table, path: Path, unique: Collection[str] = ()) -> None:
+    """Write a table as Parquet, dictionary-encoding only its columns that are not floats
+    and not named in ``unique`` (columns whose values do not repeat, such as sample numbers).
 
     A trajectory's floats hardly repeat: encoding them by dictionary, pyarrow's default,
     took three quarters of the spaceport trajectory's write (12 of 15 ms) and made the file
     larger (2.36 MB, 2.03 MB without). The sequence and body numbers and the event names
-    repeat, and stay encoded so.
+    repeat, and stay encoded so. A column of distinct values gains nothing from a
+    dictionary, and costs memory as it is written: its encoded pages wait for the
+    dictionary, which comes first in the file (0.34 kB a row for a campaign's sample and
+    seed columns, most of what its write added to the memory of a 200,000-sample campaign).
     """
-    encoded = [field.name for field in table.schema if not pa.types.is_floating(field.type)]
+    encoded = [field.name for field in table.schema
+               if not pa.types.is_floating(field.type) and field.name not in unique]  # fmt: skip
     pq.write_table(table, path, use_dictionary=encoded)
 
 
