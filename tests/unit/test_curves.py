@@ -315,3 +315,20 @@ def test_scaled_thrust_curve_keeps_shape_and_scales_impulse():
     assert scaled.burn_time == pytest.approx(5.0)
     assert scaled.total_impulse == pytest.approx(curve.total_impulse * 2.2)
     assert scaled.pchip(2.0) == pytest.approx(1.1 * curve.pchip(1.0))
+
+
+@pytest.mark.parametrize("scale", [None, (1.3, 0.7)])
+def test_pchip_evaluate_is_the_scalar_call_to_the_bit(scale):
+    # the reference engine's liftoff search evaluates the thrust curve on its whole grid at
+    # once (flight/scipy_engine.py, liftoff_time): it must give what the call point by point
+    # gives, at the breaks, between them, at the ends and outside, and for a scaled curve
+    rng = np.random.default_rng(11)
+    x = np.cumsum(rng.uniform(0.01, 0.5, 40))
+    p = Pchip(x, rng.uniform(0.0, 5000.0, 40))
+    if scale is not None:
+        p = p.scaled(*scale)
+    lo, hi = p.x_min, p.x_max
+    xq = np.concatenate([np.linspace(lo - 1.0, hi + 1.0, 5001), np.asarray(p.x), [lo, hi, np.nextafter(hi, lo)]])
+    vector = p.evaluate(xq)
+    scalar = np.array([p(v) for v in xq.tolist()])
+    assert vector.tobytes() == scalar.tobytes()

@@ -285,7 +285,9 @@ def liftoff_time(inputs: FlightInputs, motor, mass, mass_rate, mass_time, g, aft
 
     times = np.asarray(curve.x) + ignition
     grid = np.union1d(np.linspace(after, burnout, 2001), times[(times > after) & (times <= burnout)])
-    values = np.array([excess(t) for t in grid.tolist()])
+    # excess on the whole grid at once: the same operations in the same order, element by
+    # element, so the same values to the bit (Pchip.evaluate is the scalar call's twin)
+    values = curve.evaluate(grid - ignition) - (mass + mass_rate * (grid - mass_time)) * g * cos_inclination
     above = np.flatnonzero(values > 0.0)
     if len(above) == 0:
         return -1.0
