@@ -1,3 +1,3 @@
-from rtraj_cli.cli.app import main
+from rtraj_cli.cli.start import main
 
 main()

@@ -39,7 +39,7 @@ def _writers(directory, count=6):
 
 
 def test_both_processes_draw_and_every_file_is_written(tmp_path, monkeypatch):
-    monkeypatch.setattr(render, "_processes", lambda count: 2)
+    monkeypatch.setattr(render, "parallel", lambda count=2: True)
     render.render_files(_jobs(tmp_path, wait_for_copy=True))
     writers = _writers(tmp_path)
     assert set(writers) == set(range(6))
@@ -48,7 +48,7 @@ def test_both_processes_draw_and_every_file_is_written(tmp_path, monkeypatch):
 
 
 def test_what_the_copy_fails_on_is_drawn_here_without_a_traceback(tmp_path, monkeypatch, capfd):
-    monkeypatch.setattr(render, "_processes", lambda count: 2)
+    monkeypatch.setattr(render, "parallel", lambda count=2: True)
     render.render_files(_jobs(tmp_path, fail_in_copy=set(range(6))))
     writers = _writers(tmp_path)
     assert set(writers.values()) == {"parent"}  # the copy wrote nothing, this process all
@@ -78,9 +78,9 @@ def test_the_plots_are_the_same_on_one_and_two_processes(tmp_path, monkeypatch, 
     from rtraj_cli.present.plots import write_plots
 
     results = read_results(spaceport_results)
-    monkeypatch.setattr(render, "_processes", lambda count: 2)
+    monkeypatch.setattr(render, "parallel", lambda count=2: True)
     two = write_plots(results, tmp_path / "two")
-    monkeypatch.setattr(render, "_processes", lambda count: 1)
+    monkeypatch.setattr(render, "parallel", lambda count=2: False)
     one = write_plots(results, tmp_path / "one")
     assert [p.name for p in two] == [p.name for p in one] and len(one) >= 9
     for a, b in zip(one, two):
@@ -99,7 +99,7 @@ def test_the_plots_have_the_pixels_of_savefig(tmp_path, monkeypatch, spaceport_r
     from rtraj_cli.present.plots import FIGURES, write_plots
 
     results = read_results(spaceport_results)
-    monkeypatch.setattr(render, "_processes", lambda count: 1)
+    monkeypatch.setattr(render, "parallel", lambda count=2: False)
     written = {path.stem: path for path in write_plots(results, tmp_path / "plots")}
     assert set(written) == set(FIGURES)
     vehicle = results.for_body(0)

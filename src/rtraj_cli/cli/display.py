@@ -63,10 +63,12 @@ def print_long_table(table: Table) -> None:
 
 
 def print_plot_index(paths: list[Path], outdir: Path, seconds: float, figures: dict | None = None) -> None:
-    """Print the index of the figures written: file and what it shows (from ``figures``)."""
+    """Print the index of the figures written: file and what it shows (from ``figures``,
+    name -> (drawing function, what it shows); by default a flight's)."""
     if figures is None:
-        from rtraj_cli.present.plots import FIGURES as figures
+        from rtraj_cli.present.figure_index import FIGURE_SHOWS  # without matplotlib
 
+        figures = {name: (None, shows) for name, shows in FIGURE_SHOWS.items()}
     title = f"Plots written to {outdir}/ in {seconds:.1f} s"
     index = Table(title=title, title_justify="left")
     index.add_column("file", no_wrap=True)
@@ -176,11 +178,13 @@ def plot(
     """PNG plots of a flight (sequence boundaries marked on every time plot) or of a Monte Carlo campaign."""
     from rtraj_cli.io.output_paths import check_output_dir
     from rtraj_cli.io.results import PLOT_SET, is_campaign, read_results
+    from rtraj_cli.present import renderer
     from rtraj_cli.present.tables import parse_angle_unit, parse_sequences
 
     target = outdir if outdir is not None else results / "plots"
     check_output_dir(target, "-o" if outdir is not None else "the plot directory", PLOT_SET, PLOT_SET.files)
     if is_campaign(results):
+        renderer.dismiss()  # started for a flight's figures: not these
         from rtraj_cli.present import (
             campaign_plots,  # with the solver (scipy): only for campaigns
         )
@@ -216,10 +220,23 @@ def write_plot_set(stored, target: Path, span: tuple[int, int], unit: str) -> li
     When none of the sequences occurred nothing is written and the figures there stay.
     """
     from rtraj_cli.io.results import PLOT_SET
-    from rtraj_cli.present.plots import write_plots
+    from rtraj_cli.present import renderer
+    from rtraj_cli.present.figure_index import DRAWING_ORDER, FIGURE_SHOWS
 
     with ResultSet(target, PLOT_SET) as result_set:
-        staged = write_plots(stored, result_set.staging, span, unit)
+        drawn = renderer.draw(stored.directory, result_set.staging, span, unit)
+        if drawn is None:  # no renderer: drawn here (and on a forked copy)
+            from rtraj_cli.present.plots import write_plots
+
+            staged = write_plots(stored, result_set.staging, span, unit)
+        else:
+            count, written = drawn
+            staged = [result_set.staging / f"{name}.png" for name in FIGURE_SHOWS] if count else []
+            missing = [DRAWING_ORDER[index] for index in range(count) if index not in written]
+            if missing:  # the renderer failed on them: drawn here, any error reported as ours
+                from rtraj_cli.present.plots import write_plots
+
+                write_plots(stored, result_set.staging, span, unit, only=missing)
         if not staged:
             return []
         result_set.commit()

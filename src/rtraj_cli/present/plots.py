@@ -9,7 +9,7 @@ the sequence boundaries) is ``rtraj_cli.present.plot_axes``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 
 from rtraj_cli.columns import LAST_SEQUENCE
 from rtraj_cli.io.results import StoredResults
+from rtraj_cli.present.figure_index import DRAWING_ORDER, FIGURE_SHOWS
 from rtraj_cli.present.plot_axes import (
     DPI,
     LINE_COLOURS,
@@ -260,19 +261,20 @@ def atmosphere_figure(selection: Selection) -> Figure:
     return figure
 
 
+_DRAW: dict[str, Callable[[Selection], Figure]] = {
+    "altitude": altitude_figure,
+    "downrange": downrange_figure,
+    "trajectory_3d": trajectory_3d_figure,
+    "speed": speed_figure,
+    "forces": forces_figure,
+    "vehicle": vehicle_figure,
+    "angles": angles_figure,
+    "wind": wind_figure,
+    "atmosphere": atmosphere_figure,
+}
+# name -> (the function drawing it, what it shows)
 FIGURES: dict[str, tuple[Callable[[Selection], Figure], str]] = {
-    "altitude": (altitude_figure, "altitude above the launch site"),
-    "downrange": (downrange_figure, "x, y and horizontal distance from the pad; flight profile"),
-    "trajectory_3d": (trajectory_3d_figure, "3-D trajectory with ground track and events"),
-    "speed": (speed_figure, "speed, vertical speed, Mach number, acceleration"),
-    "forces": (forces_figure, "thrust, drag, gravity, stochastic force"),
-    "vehicle": (vehicle_figure, "mass, drag coefficient, dynamic pressure, Reynolds number"),
-    "angles": (angles_figure, "position and velocity direction angles"),
-    "wind": (wind_figure, "wind components, air-relative speed, velocity-airflow angle"),
-    "atmosphere": (
-        atmosphere_figure,
-        "temperature, pressure, density, speed of sound, viscosity, gravity",
-    ),
+    name: (_DRAW[name], shows) for name, shows in FIGURE_SHOWS.items()
 }
 
 
@@ -282,36 +284,45 @@ def figure(name: str, selection: Selection) -> Figure:
         return FIGURES[name][0](selection)
 
 
-def write_plots(
+def plot_jobs(
     results: StoredResults,
     outdir: Path,
     sequences: tuple[int, int] = (1, LAST_SEQUENCE),
     angle_unit: str = "deg",
-) -> list[Path]:
-    """Write every figure of FIGURES as ``<outdir>/<name>.png``; return the paths written.
-
-    Nothing is written when none of sequences i..j occurred.
-    """
+) -> list[tuple[Path, Callable[[Path], None]]]:
+    """Return the (path, write) pair of each figure of FIGURES as ``<outdir>/<name>.png``,
+    in DRAWING_ORDER (render.render_files' jobs); none when none of sequences i..j occurred."""
     vehicle = results.for_body(0)
     selection = select(vehicle, vehicle.clip(sequences), angle_unit)
     if selection.empty:
         return []
     selection.spent = [results.for_body(body) for body in results.bodies if body]
     outdir = Path(outdir)
-    paths = {name: outdir / f"{name}.png" for name in FIGURES}
 
     def job(name):
         make = FIGURES[name][0]
-        return paths[name], lambda path: write_png(make(selection), path)
+        return outdir / f"{name}.png", lambda path: write_png(make(selection), path)
 
+    return [job(name) for name in DRAWING_ORDER]
+
+
+def write_plots(
+    results: StoredResults,
+    outdir: Path,
+    sequences: tuple[int, int] = (1, LAST_SEQUENCE),
+    angle_unit: str = "deg",
+    only: Collection[str] | None = None,
+) -> list[Path]:
+    """Write every figure of FIGURES (those named in ``only``, if given) as
+    ``<outdir>/<name>.png``; return the paths of all of FIGURES.
+
+    Nothing is written, and nothing returned, when none of sequences i..j occurred.
+    """
+    jobs = plot_jobs(results, outdir, sequences, angle_unit)
+    if not jobs:
+        return []
+    if only is not None:
+        jobs = [job for job in jobs if job[0].stem in only]
     with drawing():  # before the fork: both processes draw in the style, warnings silenced
-        render_files([job(name) for name in sorted(FIGURES, key=COST_ORDER.index)])
-    return list(paths.values())
-
-
-# The figures from the costliest to draw, the order in which render_files hands them out
-# to the processes (measured CPU time of the spaceport flight's, laid out once: the
-# atmosphere's eight panels 0.47 s, vehicle 0.25, downrange and speed 0.23, wind 0.20,
-# angles 0.18, forces and the 3-D path 0.16, the altitude plot 0.13)
-COST_ORDER = ("atmosphere", "vehicle", "downrange", "speed", "wind", "angles", "forces",
-              "trajectory_3d", "altitude")  # fmt: skip
+        render_files(jobs)
+    return [Path(outdir) / f"{name}.png" for name in FIGURES]
