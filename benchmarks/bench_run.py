@@ -5,10 +5,9 @@ Run:  python benchmarks/bench_run.py [--rounds N] [--baseline REV]
 The import floor of a command is what no change inside rtraj can take away: a fresh
 interpreter that imports exactly the modules other than rtraj's that the command ends up
 with in ``sys.modules`` (collected from a real run of it, imported in the order the run
-imported them; those after rtraj_cli.cli.app's with the garbage collector paused, as rtraj
-imports them, see _FLOOR) and ends as the command does, with ``os._exit`` once its output
-is flushed (cli/app.py ``main``). The command and its floor are timed alternately in each round, as a
-user meets them (a fresh process each time, imports included); the report gives the medians,
+imported them, with the garbage collector paused, as rtraj imports them, see _FLOOR) and
+ends as the command does, with ``os._exit`` once its output is flushed (cli/app.py
+``main``). The command and its floor are timed alternately in each round, as a user meets them (a fresh process each time, imports included); the report gives the medians,
 the gap between them and the median of the per-round gaps. The solve (``simulate``: the
 flight, its characteristics and summary, on the reference engine) is part of the gap and no
 start-up work can shorten it: it is read from each timed run's summary.json (its
@@ -56,16 +55,15 @@ names = [name for name in list(sys.modules) if name not in before
 print("\\n@@" + json.dumps([names, sum(name in with_app for name in names)]))
 """
 
-# The floor: the same modules, in the same order, then the command's way out. Those that
-# come after rtraj_cli.cli.app's are imported with the garbage collector paused and then
-# frozen, as rtraj's commands import their libraries (cli.console.quick_imports); rtraj pauses
-# it for fewer of them (not for typer's parsing), so this floor is if anything the lower.
+# The floor: the same modules, in the same order, then the command's way out, all imported
+# with the garbage collector paused and then frozen, as rtraj imports them (the console
+# script pauses it before its first import, cli/start.py; cli.console.quick_imports);
+# rtraj resumes it for some of its own work between imports, so this floor is if anything
+# the lower. ({split}: how many come with rtraj_cli.cli.app, kept for the report.)
 _FLOOR = """
 import gc, importlib, os, sys
-for name in {names!r}[:{split}]:
-    importlib.import_module(name)
 gc.disable()
-for name in {names!r}[{split}:]:
+for name in {names!r}:
     importlib.import_module(name)
 gc.freeze()
 gc.enable()

@@ -7,6 +7,7 @@ the command's name is the first argument that is not an option.
 
 from __future__ import annotations
 
+import gc
 import sys
 
 
@@ -17,6 +18,9 @@ def command_name(argv: list[str]) -> str | None:
 
 def main() -> None:
     """Entry point of the ``rtraj`` console script and of ``python -m rtraj_cli``."""
+    # the collector paused from the first import on (cli.console.pause_collector says why):
+    # typer's and rich's imports alone made some 30 passes of it, 5-8 ms of every command
+    gc.disable()
     if command_name(sys.argv[1:]) == "plot":
         from rtraj_cli.present import renderer
 
