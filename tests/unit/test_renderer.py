@@ -17,6 +17,16 @@ from tests.conftest import ROOT
 pytestmark = pytest.mark.skipif(sys.platform != "linux", reason="the renderer forks: Linux's")
 
 
+@pytest.fixture(autouse=True)
+def no_renderer_left():
+    """A renderer a test started and did not use is told to end, and waited for."""
+    yield
+    pid = renderer._STARTED.get("pid")
+    renderer.dismiss()
+    if pid is not None:
+        os.waitpid(pid, 0)
+
+
 def test_the_command_is_the_first_argument_that_is_not_an_option():
     assert command_name(["plot", "results"]) == "plot"
     assert command_name(["--debug", "plot", "-o", "x"]) == "plot"
