@@ -45,21 +45,20 @@ _COLLECT = """
 import json, sys
 before = set(sys.modules)
 from rtraj_cli.cli.app import app
-with_app = set(sys.modules)
 try:
     app({args!r}, standalone_mode=False)
 except SystemExit as done:
     assert not done.code, done.code
 names = [name for name in list(sys.modules) if name not in before
          and name.split(".")[0] != "rtraj_cli" and sys.modules[name] is not None]
-print("\\n@@" + json.dumps([names, sum(name in with_app for name in names)]))
+print("\\n@@" + json.dumps(names))
 """
 
 # The floor: the same modules, in the same order, then the command's way out, all imported
 # with the garbage collector paused and then frozen, as rtraj imports them (the console
 # script pauses it before its first import, cli/start.py; cli.console.quick_imports);
 # rtraj resumes it for some of its own work between imports, so this floor is if anything
-# the lower. ({split}: how many come with rtraj_cli.cli.app, kept for the report.)
+# the lower.
 _FLOOR = """
 import gc, importlib, os, sys
 gc.disable()
@@ -114,13 +113,11 @@ def rtraj_command() -> list[str]:
     return [str(script)] if script.is_file() else [sys.executable, "-m", "rtraj_cli"]
 
 
-def floor_modules(args: list[str]) -> tuple[list[str], int]:
-    """Return the modules other than rtraj's that ``rtraj ARGS`` loads, in load order, and
-    how many of them come first with rtraj_cli.cli.app."""
+def floor_modules(args: list[str]) -> list[str]:
+    """Return the modules other than rtraj's that ``rtraj ARGS`` loads, in load order."""
     code = _COLLECT.format(args=args)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT, env=ENV)
-    names, split = json.loads(out.stdout.rsplit("\n@@", 1)[1])
-    return names, split
+    return json.loads(out.stdout.rsplit("\n@@", 1)[1])
 
 
 def check_floor(names: list[str]) -> dict:
@@ -152,11 +149,10 @@ def time_against_floor(args: list[str], rounds: int, summary: Path | None = None
     baseline : the source tree of another revision, whose command is timed in the same rounds.
     plain : time the plain floor too (_PLAIN_FLOOR) in the same rounds.
     """
-    names, split = floor_modules(args)
+    names = floor_modules(args)
     check = check_floor(names)
     importable = [n for n in names if n not in check["failed"]]
-    split -= sum(n in check["failed"] for n in names[:split])
-    floor_argv = [sys.executable, "-c", _FLOOR.format(names=importable, split=split)]
+    floor_argv = [sys.executable, "-c", _FLOOR.format(names=importable)]
     command_argv = [*rtraj_command(), *args]
     floors, commands, solves, baselines, plains = [], [], [], [], []
     runs = [(floors, floor_argv, ENV), (commands, command_argv, ENV)]

@@ -124,8 +124,9 @@ def _column(table: pa.Table, name: str, rows: np.ndarray | None = None) -> np.nd
     return values if rows is None else values[rows]
 
 
-def _status_codes(column: pa.ChunkedArray) -> np.ndarray:
-    """Return each sample's status as its index in STATUSES, one byte a sample.
+def status_codes(column: pa.ChunkedArray) -> np.ndarray:
+    """Return each sample's status as its index in STATUSES, one byte a sample (-1 for a
+    status not among them, which a file written by another program may hold).
 
     Chunk by chunk, without pyarrow.compute (whose import is 40-55 ms of a campaign): a
     Python string a sample, as a list, was 70 bytes a sample while it lived.
@@ -134,7 +135,7 @@ def _status_codes(column: pa.ChunkedArray) -> np.ndarray:
     codes = np.empty(len(column), dtype=np.int8)
     start = 0
     for chunk in column.chunks:
-        codes[start : start + len(chunk)] = [code[name] for name in chunk.to_pylist()]
+        codes[start : start + len(chunk)] = [code.get(name, -1) for name in chunk.to_pylist()]
         start += len(chunk)
     return codes
 
@@ -145,14 +146,14 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
     The ok flights are picked column by column (a mask), not copied into a table of their
     own: a campaign's memory is its result table, once.
     """
-    status = _status_codes(table.column("status"))
+    status = status_codes(table.column("status"))
     is_ok = status == STATUSES.index("ok")
     failed = np.flatnonzero(~is_ok)
     failures = []
     if len(failed):
         samples, errors = table.column("sample").to_numpy(), table.column("error").to_pylist()
-        failures = [{"sample": int(samples[i]), "status": STATUSES[status[i]], "error": errors[i]}
-                    for i in failed.tolist()]  # fmt: skip
+        names = table.column("status").to_pylist()  # as written, whatever they are
+        failures = [{"sample": int(samples[i]), "status": names[i], "error": errors[i]} for i in failed.tolist()]
 
     def ok_column(name: str) -> np.ndarray:
         return _column(table, name, is_ok)

@@ -21,6 +21,7 @@ import pyarrow.parquet as pq
 
 from rtraj_cli import __version__
 from rtraj_cli.campaign.samples import UNIQUE_COLUMNS, Campaign, ChunkResult, samples_schema
+from rtraj_cli.campaign.statistics import STATUSES, status_codes
 from rtraj_cli.columns import TRAJECTORY_UNITS
 from rtraj_cli.errors import InputError
 from rtraj_cli.io.result_sets import ResultSet, SetSpec
@@ -116,13 +117,17 @@ class CampaignStore:
         self._finished = np.zeros(n, dtype=bool)
         for table, samples in zip(self._tables, held):
             self._mark(samples)
-            self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
+            self._count_failed(table)
         self.parts.mkdir(parents=True, exist_ok=True)
         manifest = self.parts / MANIFEST_FILE
         if not manifest.exists():
             text = json.dumps({**self.manifest, EXTENDS_KEY: extends}, indent=2) + "\n"
             write_atomic(manifest, lambda p: p.write_text(text))
         return np.flatnonzero(~self._finished)
+
+    def _count_failed(self, table: pa.Table) -> None:
+        """Add the samples of a table that did not fly to the failed count."""
+        self.failed += int(np.count_nonzero(status_codes(table.column("status")) != STATUSES.index("ok")))
 
     def _mark(self, samples: np.ndarray) -> None:
         """Count the samples not finished before as finished."""
@@ -188,7 +193,7 @@ class CampaignStore:
                                               write_statistics=False))  # fmt: skip
         self._tables.append(table)
         self._mark(samples)
-        self.failed += sum(status != "ok" for status in table.column("status").to_pylist())
+        self._count_failed(table)
 
     def finish(self, n: int) -> pa.Table:
         """Merge every finished sample into samples.parquet, sorted by index; return the table."""
