@@ -1,7 +1,7 @@
 """The ``rtraj`` console script: for ``rtraj plot``, the drawing processes first, then the
 command line (cli.app).
 
-Nothing is imported here before the renderer is forked (present/renderer.py says why):
+Nothing heavy is imported here before the renderer is forked (present/renderer.py says why):
 the command's name is the first argument that is not an option.
 """
 
