@@ -165,7 +165,7 @@ def test_flight_failure_is_exit_1_naming_the_sequence(tmp_path):
     curve = tmp_path / "weak.csv"
     curve.write_text("time_s,thrust_N\n0,500\n5,500\n")
     result = invoke("run", SPACEPORT, "--set", f"stage1.thrust_curve={curve}", "-o", tmp_path / "o")
-    assert result.exit_code == 1
+    assert result.exit_code == 1, result.stderr
     assert "sequence 1 (rail)" in result.stderr
     assert "Traceback" not in result.output
 

@@ -266,7 +266,7 @@ def run(
         solve_started = time.perf_counter()
         show_progress = cfg.display.progress and not (quiet or as_json) and stderr.is_terminal
         with integration_progress(show_progress) as progress:
-            results = simulate(model, progress=progress)
+            results = simulate(model, progress=progress, helper=True)
     solve_time = time.perf_counter() - solve_started
     interrupts.check()  # an interrupt the kernel's loading swallowed: nothing is written
     results.summary["solver"]["wall_time_s"] = solve_time

@@ -16,13 +16,13 @@ arrays, which was a fifth of the spaceport flight's solve.
 from __future__ import annotations
 
 from collections.abc import Callable
-from itertools import chain, pairwise
+from itertools import pairwise
 
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 from scipy.optimize import brentq
 
-from rtraj_cli.flight import driver
+from rtraj_cli.flight import driver, point_helper
 from rtraj_cli.flight.events import (
     DIRECTION,
     OK,
@@ -34,11 +34,10 @@ from rtraj_cli.flight.events import (
 )
 from rtraj_cli.flight.parameters import segment_parameters
 from rtraj_cli.flight.plan import FlightInputs, Plan
+from rtraj_cli.flight.point_helper import PointHelper, as_rows, evaluate
 from rtraj_cli.flight.record import FlightRecord, accumulate_points
 from rtraj_cli.physics.forces import PointState, accelerations_and_forces
 from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS
-
-FIELDS = len(PointState._fields)
 
 
 class ReferenceOutput:
@@ -54,12 +53,35 @@ class ReferenceOutput:
         self.progress = progress
         self.message = ""  # the solver's own words when it fails
         self.steps = 0  # solver steps taken so far, against MAX_SOLVER_STEPS
-        # (segment, times (n,), states (n, 6), PointState rows (n, 25)) in flight order
-        self.pieces: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
+        # (segment, times (n,), states (n, 6), PointState rows (n, 29)) in flight order; the
+        # rows are the helper's job key until `collect`
+        self.pieces: list[tuple[int, np.ndarray, np.ndarray, np.ndarray | int]] = []
+        self.helper: PointHelper | None = None  # where the output points' force law runs, if not here
 
     def add(self, k: int, t: np.ndarray, states: np.ndarray, points: list[PointState]) -> None:
-        rows = np.fromiter(chain.from_iterable(points), dtype=float, count=len(points) * FIELDS)
-        self.pieces.append((k, t, states, rows.reshape(len(points), FIELDS)))
+        self.pieces.append((k, t, states, as_rows(points)))
+
+    def add_segment(self, k: int, t: np.ndarray, states: np.ndarray, params) -> PointState:
+        """Record segment k's output points, their force law evaluated here or by the helper;
+        return the PointState at the last."""
+        job = self.helper.submit(k, params, t, states) if self.helper is not None else None
+        if job is None:
+            points = evaluate(t, states, params)
+            self.add(k, t, states, points)
+            return points[-1]
+        self.pieces.append((k, t, states, job))
+        return accelerations_and_forces(float(t[-1]), states[-1].tolist(), params)
+
+    def collect(self) -> None:
+        """Put the helper's rows in place and end it; raise what the force law raised at the
+        first output point, in flight order, where it could not be evaluated."""
+        if self.helper is None:
+            return
+        done = self.helper.collect()
+        helper, self.helper = self.helper, None
+        for i, (k, t, states, rows) in enumerate(self.pieces):
+            if isinstance(rows, int):
+                self.pieces[i] = (k, t, states, done[rows] if done[rows] is not None else helper.recompute(rows))
 
     def segment_points(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return segment k's times, states and PointState rows, its pieces joined."""
@@ -247,16 +269,15 @@ def fly_segment(k, t0, y0, t_end, params, kinds, terminal, constants, record: Fl
     states = solution.states(t) if len(t) > 1 else np.array([solution.y_first])  # no step taken
     # the event state is the solver's own, not the interpolant's
     states[0], states[-1] = solution.y_first, solution.y_last
-    points = [accelerations_and_forces(ti, si, c) for ti, si in zip(t.tolist(), states.tolist())]
+    point = out.add_segment(k, t, states, c)  # the points of the states before they settle
     if fired >= 0:
         settle(fired, states[-1], constants)
-    out.add(k, t, states, points)
     result = record.segments[k]
     result["steps"] += len(solution.t) - 1
     result["nfev"] += solution.nfev
     result["njev"] += solution.njev
     result["nlu"] += solution.nlu
-    return float(t[-1]), states[-1].copy(), fired, OK, watched, points[-1]
+    return float(t[-1]), states[-1].copy(), fired, OK, watched, point
 
 
 def record_point(k, t, y, params, record: FlightRecord, out: ReferenceOutput) -> PointState:
@@ -306,15 +327,37 @@ _fly_plan = driver.bind(
 
 
 def fly(plan: Plan, record: FlightRecord, method: str,
-        progress: Callable[[int, str, float], None] | None = None) -> ReferenceOutput:  # fmt: skip
+        progress: Callable[[int, str, float], None] | None = None, helper: bool = False) -> ReferenceOutput:  # fmt: skip
     """Fly a plan on this engine, filling the record; return the output points.
 
     method : a solve_ivp method (LSODA, RK45, ...); progress : called as progress(sequence,
-    name, t [s]) at every right-hand-side evaluation (the seed's ODEsTime display).
+    name, t [s]) at every right-hand-side evaluation (the seed's ODEsTime display); helper :
+    evaluate the output points' force law in a second process where one can run
+    (flight/point_helper.py), with the same results.
     """
     inputs = plan.inputs
     out = ReferenceOutput(inputs, plan.names, method, progress)
-    _fly_plan(inputs, record, out)
+    if helper and point_helper.available():
+        zeros = np.zeros(max(1, len(inputs.canopies)))
+
+        def parameters(k, canopies):  # segment_parameters depends on the deployment times only through the canopies
+            return segment_parameters(inputs, k, zeros)._replace(canopies=canopies)
+
+        try:
+            out.helper = PointHelper(parameters)
+        except OSError:  # no fork (a process limit): all here
+            out.helper = None
+    try:
+        try:
+            _fly_plan(inputs, record, out)
+        except Exception:
+            out.collect()  # a segment's output points that raised before this was raised
+            raise
+        out.collect()
+    except BaseException:  # an interrupt: the helper's work is not waited for
+        if out.helper is not None:
+            out.helper.close(kill=True)
+        raise
     for k in sorted({piece[0] for piece in out.pieces}):
         accumulate_points(record.segments, k, *out.segment_points(k))
     return out

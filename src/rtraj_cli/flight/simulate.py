@@ -56,7 +56,7 @@ def _solver_warnings(caught: list[warnings.WarningMessage]) -> list[str]:
     return lines
 
 
-def _reference(model: FlightModel, plan: Plan, progress) -> FlightResults:
+def _reference(model: FlightModel, plan: Plan, progress, helper: bool) -> FlightResults:
     from rtraj_cli.flight import scipy_engine
 
     # LSODA's convergence failures and numpy's overflows are warnings: they belong in the
@@ -64,7 +64,7 @@ def _reference(model: FlightModel, plan: Plan, progress) -> FlightResults:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         record = new_record(len(plan.segments))
-        out = scipy_engine.fly(plan, record, model.method, progress)
+        out = scipy_engine.fly(plan, record, model.method, progress, helper)
         try:
             check_outcome(plan, record, out.message)
         except FlightError as error:
@@ -115,6 +115,7 @@ def simulate(
     solver: str = "reference",
     trajectory: bool = True,
     progress: Callable[[int, str, float], None] | None = None,
+    helper: bool = False,
 ) -> FlightResults:
     """Return the results of a model's flight, or raise FlightError naming sequence and time.
 
@@ -122,13 +123,14 @@ def simulate(
     numba kernel; InputError without numba); trajectory : whether to build the trajectory
     columns (the compiled engine can skip them, for campaigns); progress : called as
     progress(sequence, name, t [s]) at every right-hand-side evaluation of the reference
-    engine.
+    engine; helper : let the reference engine evaluate the output points' force law in a
+    second process where one can run (flight/point_helper.py: the same results, sooner).
     """
     if solver not in SOLVERS:
         raise InputError(f"--solver: must be reference or compiled, got {solver!r}")
     plan = build_plan(model)
     if solver == "reference":
-        return _reference(model, plan, progress)
+        return _reference(model, plan, progress, helper)
     from rtraj_cli.flight import kernel
 
     _check_launch(plan)
