@@ -98,23 +98,26 @@ def accelerations_and_forces(t: float, s, params: ForceParameters) -> PointState
     this same function, with `local_air`, `wind_at`, `gravity`, `inflation`,
     `curve_value` and `factor_at` bound to compiled equivalents: the physics is written once.
     """
-    p = params
+    (elevation, radius, sea_level_gravity, temperature_offset, ground_density, reference_area, length,
+     drag_curve, thrust_curve, burn_time, ignition_time, mass, mass_rate, mass_time, canopies, seed_drag,
+     on_rail, rail_x, rail_y, rail_z, stochastic, factors, curves, wind, atmosphere) = params
+    # the parameters and the air unpacked once: reading a field by name costs an attribute
+    # lookup each time, some 40 a call, 7 % of the force law in Python
     z, vx, vy, vz = s[2], s[3], s[4], s[5]
-    air = local_air(p.atmosphere, p.elevation + z, p.radius, p.temperature_offset)
-    g = gravity(p.elevation + z, p.radius, p.sea_level_gravity)
-    m = p.mass + p.mass_rate * (t - p.mass_time)
+    T, pressure, rho, c, mu, nu = local_air(atmosphere, elevation + z, radius, temperature_offset)
+    g = gravity(elevation + z, radius, sea_level_gravity)
+    m = mass + mass_rate * (t - mass_time)
     v = math.sqrt(vx * vx + vy * vy + vz * vz)
     # the point-mass convention: the air-relative velocity sets q, Ma, Re and the drag's
     # direction, and off the rail the thrust's (the vehicle weathercocks into the wind)
-    wx, wy = wind_at(p.wind, z)
+    wx, wy = wind_at(wind, z)
     rx, ry = vx - wx, vy - wy
     va = math.sqrt(rx * rx + ry * ry + vz * vz)
-    mach = va / air.c
-    cd_vehicle = curve_value(p.curves, p.drag_curve, mach)
+    mach = va / c
+    cd_vehicle = curve_value(curves, drag_curve, mach)
     # Drag area of vehicle plus canopies: the physical sum of Cd*A terms by default;
     # the seed adds canopy Cd and area to the vehicle's separately (cross terms).
     cd_canopies = area_canopies = drag_area_canopies = 0.0
-    canopies = p.canopies
     for i in range(len(canopies)):
         canopy = canopies[i]
         canopy_area, canopy_cd = canopy[0], canopy[1]
@@ -122,22 +125,22 @@ def accelerations_and_forces(t: float, s, params: ForceParameters) -> PointState
         cd_canopies += canopy_cd * opening
         area_canopies += canopy_area * opening
         drag_area_canopies += canopy_cd * canopy_area * opening
-    total_area = p.reference_area + area_canopies
-    if p.seed_drag:
+    total_area = reference_area + area_canopies
+    if seed_drag:
         drag_area = (cd_vehicle + cd_canopies) * total_area
     else:
-        drag_area = cd_vehicle * p.reference_area + drag_area_canopies
-    q = 0.5 * air.rho * va * va
+        drag_area = cd_vehicle * reference_area + drag_area_canopies
+    q = 0.5 * rho * va * va
     drag = q * drag_area
-    tb = t - p.ignition_time
-    firing = p.thrust_curve >= 0 and 0.0 <= tb <= p.burn_time
-    thrust = curve_value(p.curves, p.thrust_curve, tb) if firing else 0.0
+    tb = t - ignition_time
+    firing = thrust_curve >= 0 and 0.0 <= tb <= burn_time
+    thrust = curve_value(curves, thrust_curve, tb) if firing else 0.0
     weight = m * g
     fxx = fxy = fxz = 0.0
-    if p.on_rail:
+    if on_rail:
         # Constrained to the rail: only the along-rail components act, and the
         # vehicle does not slide back while thrust is below the along-rail weight.
-        ux, uy, uz = p.rail_x, p.rail_y, p.rail_z
+        ux, uy, uz = rail_x, rail_y, rail_z
         drag_along = drag  # calm: the air flows along the rail
         if (wx != 0.0 or wy != 0.0) and va > 0.0:
             # in a wind, the drag's along-rail component (the rail takes the rest)
@@ -156,9 +159,9 @@ def accelerations_and_forces(t: float, s, params: ForceParameters) -> PointState
             ex, ey, ez = rx / va, ry / va, vz / va
         else:
             ex = ey = ez = 0.0
-        if p.stochastic and mach > 1.0:
-            scale = air.rho / p.ground_density * weight
-            chi_x, chi_y, chi_z = factor_at(p.factors, t)
+        if stochastic and mach > 1.0:
+            scale = rho / ground_density * weight
+            chi_x, chi_y, chi_z = factor_at(factors, t)
             fxx, fxy, fxz = chi_x * scale, chi_y * scale, chi_z * scale
         net = (thrust - drag) / m
         ax = net * ex + fxx / m
@@ -170,6 +173,6 @@ def accelerations_and_forces(t: float, s, params: ForceParameters) -> PointState
         alpha = math.acos(min(1.0, max(-1.0, cosine)))
     return PointState(
         ax, ay, az, thrust, drag, weight, fxx, fxy, fxz, dx, dy, dz, m,
-        drag_area / total_area, total_area, q, mach, va * p.length / air.nu, g,
-        air.T, air.p, air.rho, air.c, air.mu, air.nu, wx, wy, va, alpha,
+        drag_area / total_area, total_area, q, mach, va * length / nu, g,
+        T, pressure, rho, c, mu, nu, wx, wy, va, alpha,
     )  # fmt: skip
