@@ -211,3 +211,17 @@ def test_a_flight_that_fails_at_once_ends_its_helper_cleanly(monkeypatch):
     monkeypatch.setattr(os, "fork", slow_fork)
     with pytest.raises(FlightError, match="never leaves the rail"):
         flown(SPACEPORT, ["stage1.initial_mass_kg=5000"], helper=True)
+
+
+def test_where_the_helper_cannot_be_forked_the_flight_is_flown_here(monkeypatch):
+    """A process limit (fork fails): the same flight, and no pipe left open."""
+    one = flown(SPACEPORT, [], helper=False)
+
+    def no_fork():
+        raise BlockingIOError(11, "Resource temporarily unavailable")
+
+    monkeypatch.setattr(os, "fork", no_fork)
+    before = set(os.listdir("/proc/self/fd"))
+    two = flown(SPACEPORT, [], helper=True)
+    assert set(os.listdir("/proc/self/fd")) <= before
+    assert_same_flight(one, two)

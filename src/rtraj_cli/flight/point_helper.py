@@ -87,12 +87,22 @@ class PointHelper:
         self.jobs: dict[int, tuple] = {}  # first point: the job (_JOB's fields)
         self.pieces: dict[int, int] = {}  # a segment's first point: its points
         jobs_read, self.jobs_write = os.pipe()
-        reports_read, reports_write = os.pipe()
-        with warnings.catch_warnings():
-            # Python 3.12 warns of a fork in a process with threads (pyarrow's): the helper
-            # runs Python and numpy only, takes no lock of theirs, and ends with os._exit
-            warnings.simplefilter("ignore", DeprecationWarning)
-            self.pid = os.fork()
+        try:
+            reports_read, reports_write = os.pipe()
+        except OSError:
+            os.close(jobs_read)
+            os.close(self.jobs_write)
+            raise
+        try:
+            with warnings.catch_warnings():
+                # Python 3.12 warns of a fork in a process with threads (pyarrow's): the
+                # helper runs Python and numpy only, takes no lock of theirs, ends with os._exit
+                warnings.simplefilter("ignore", DeprecationWarning)
+                self.pid = os.fork()
+        except OSError:  # a process limit: the caller flies without a helper
+            for fd in (jobs_read, self.jobs_write, reports_read, reports_write):
+                os.close(fd)
+            raise
         if self.pid == 0:  # the helper
             status = 1
             try:
