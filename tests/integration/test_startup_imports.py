@@ -134,3 +134,42 @@ def test_the_app_called_in_a_process_of_its_own_leaves_the_collector_as_it_was(r
             "print(json.dumps([gc.isenabled(), gc.get_freeze_count()]))")  # fmt: skip
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert json.loads(done.stdout.strip().splitlines()[-1]) == [True, 0]
+
+
+_POOL = """
+import os
+{setting}
+import rtraj_cli.cli
+import pyarrow as pa
+print(pa.default_memory_pool().backend_name, os.environ["OPENBLAS_NUM_THREADS"])
+"""
+
+
+@pytest.mark.parametrize(("setting", "expected"), [
+    ("os.environ.pop('ARROW_DEFAULT_MEMORY_POOL', None); os.environ.pop('OPENBLAS_NUM_THREADS', None)",
+     "system 1"),
+    ("os.environ['ARROW_DEFAULT_MEMORY_POOL'] = 'jemalloc'; os.environ['OPENBLAS_NUM_THREADS'] = '2'", "jemalloc 2"),
+])  # fmt: skip
+def test_the_command_line_sets_its_libraries_environment_and_keeps_the_users(setting, expected):
+    """Arrow's C-library allocator and one BLAS thread (docs/architecture.md, Start-up),
+    unless the user chose otherwise."""
+    if expected.startswith("jemalloc"):
+        import pyarrow as pa
+
+        if "jemalloc" not in [pa.default_memory_pool().backend_name, *_pools()]:
+            pytest.skip("this pyarrow has no jemalloc")
+    done = subprocess.run([sys.executable, "-c", _POOL.format(setting=setting)], capture_output=True, text=True,
+                          check=True)  # fmt: skip
+    assert done.stdout.split() == expected.split()
+
+
+def _pools() -> list[str]:
+    import pyarrow as pa
+
+    names = []
+    for make in (pa.jemalloc_memory_pool, pa.mimalloc_memory_pool):
+        try:
+            names.append(make().backend_name)
+        except NotImplementedError:
+            pass
+    return names

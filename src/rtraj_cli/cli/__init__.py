@@ -14,3 +14,10 @@ for _variable in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 # that nothing in rtraj's configuration wants. typer switches them off for its own
 # parameters the same way. A value the user set is kept.
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "1")
+
+# pyarrow's default memory pool, mimalloc, sets up its arena at the first allocation, in
+# huge pages here (five 2 MB pages cleared when rtraj run writes its Parquet files): 5-25 ms
+# of the write, which takes 8-10 ms with the C library's allocator; a command's tables are
+# a few megabytes, allocated once. Set before pyarrow is imported; a value the user set is
+# kept.
+os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
