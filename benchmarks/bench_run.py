@@ -129,7 +129,9 @@ def check_floor(names: list[str]) -> dict:
 
 def wall(argv: list[str], env: dict | None = None) -> tuple[float, float]:
     """Return the wall time [s] of one process, from its start to its exit, and its CPU
-    time [s] (user and system: on a shared machine less disturbed by the others' load)."""
+    time [s] (user and system: on a shared machine less disturbed by the others' load; of
+    the process and the children it waited for, so not of `rtraj run`'s output-point
+    helper, flight/point_helper.py, which it does not wait for)."""
     started = time.perf_counter()
     process = subprocess.Popen(argv, cwd=ROOT, env=env or ENV, stdout=subprocess.DEVNULL)
     _, status, usage = os.wait4(process.pid, 0)
