@@ -153,11 +153,8 @@ print(pa.default_memory_pool().backend_name, os.environ["OPENBLAS_NUM_THREADS"])
 def test_the_command_line_sets_its_libraries_environment_and_keeps_the_users(setting, expected):
     """Arrow's C-library allocator and one BLAS thread (docs/architecture.md, Start-up),
     unless the user chose otherwise."""
-    if expected.startswith("jemalloc"):
-        import pyarrow as pa
-
-        if "jemalloc" not in [pa.default_memory_pool().backend_name, *_pools()]:
-            pytest.skip("this pyarrow has no jemalloc")
+    if expected.startswith("jemalloc") and "jemalloc" not in _pools():
+        pytest.skip("this pyarrow has no jemalloc")
     done = subprocess.run([sys.executable, "-c", _POOL.format(setting=setting)], capture_output=True, text=True,
                           check=True)  # fmt: skip
     assert done.stdout.split() == expected.split()

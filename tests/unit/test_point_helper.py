@@ -84,30 +84,19 @@ def test_without_the_helper_nothing_is_forked(monkeypatch):
 def test_a_killed_helper_leaves_its_work_to_this_process(monkeypatch, reports):
     one = flown(SPACEPORT, [], helper=False)
     original = point_helper.PointHelper.submit
+    killed = []
 
     def submit_then_kill(self, *args):
         key = original(self, *args)
-        if self.pid > 0 and key is not None:
+        if not killed and key is not None:
             os.kill(self.pid, signal.SIGKILL)
-            os.waitpid(self.pid, 0)
-            self.pid = -self.pid  # reaped here; collect must still close the pipes
+            killed.append(self.pid)
         return key
 
     monkeypatch.setattr(point_helper.PointHelper, "submit", submit_then_kill)
-    monkeypatch.setattr(point_helper.PointHelper, "close", _close_reaped)
     two = flown(SPACEPORT, [], helper=True)
     assert len(reports) <= 1  # killed after the first segment's points were queued
     assert_same_flight(one, two)
-
-
-def _close_reaped(self, kill=False):
-    if self.jobs_write >= 0:
-        os.close(self.jobs_write)
-        self.jobs_write = -1
-    if self.pid != -1:
-        self.pid = -1
-        os.close(self.jobs_read)
-        os.close(self.reports)
 
 
 def test_a_force_law_that_raises_at_an_output_point_raises_as_in_one_process(monkeypatch):

@@ -25,6 +25,7 @@ from __future__ import annotations
 import gc
 import mmap
 import os
+import select
 import signal
 import struct
 import sys
@@ -248,8 +249,6 @@ def _serve(helper: PointHelper, jobs: int, reports: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # an interrupt ends it at once, silently
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     gc.disable()  # it ends soon; a collection would copy the command's pages to write to them
-    import select
-
     poller = select.poll()
     poller.register(jobs, select.POLLIN)
     while True:

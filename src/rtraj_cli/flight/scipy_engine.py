@@ -354,7 +354,7 @@ def fly(plan: Plan, record: FlightRecord, method: str,
             out.collect()  # a segment's output points that raised before this was raised
             raise
         out.collect()
-    except BaseException:  # an interrupt: the helper's work is not waited for
+    except BaseException:  # an interrupt, or a collected flight's error: a helper still there is killed
         if out.helper is not None:
             out.helper.close(kill=True)
         raise
