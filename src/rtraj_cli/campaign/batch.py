@@ -48,6 +48,7 @@ from rtraj_cli.campaign.batch_inputs import ChunkInputs, _field_bounds_hold, pre
 from rtraj_cli.campaign.samples import run_sample
 from rtraj_cli.campaign.schema import Campaign, SampleResult
 from rtraj_cli.flight.events import OK
+from rtraj_cli.vehicle.failures import failure_label
 
 
 def batch_unsupported(campaign: Campaign) -> str | None:
@@ -142,7 +143,7 @@ def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
             results.append(others[i])
             continue
         row = {"sample": index, "status": "ok", "error": None, "stochastic_seed": chunk.seeds[i],
-               **dict(zip(paths, chunk.values[i].tolist()))}  # fmt: skip
+               "failure": failure_label(campaign.flown), **dict(zip(paths, chunk.values[i].tolist()))}  # fmt: skip
         row.update({name: column[j] for name, column in columns.items()})
         results.append(SampleResult(row))
     return results
@@ -153,7 +154,7 @@ def chunk_table(campaign: Campaign, indices: list[int], schema: pa.Schema) -> pa
     rows, made column by column (no row dicts)."""
     chunk, columns, position, others = _flown(campaign, indices)
     values = {"sample": list(indices), "status": ["ok"] * len(indices), "error": [None] * len(indices),
-              "stochastic_seed": list(chunk.seeds)}  # fmt: skip
+              "stochastic_seed": list(chunk.seeds), "failure": [failure_label(campaign.flown)] * len(indices)}  # fmt: skip
     values.update({path: chunk.values[:, k].tolist() for k, path in enumerate(campaign.dispersion.paths)})
     for name, column in columns.items():
         # a sample the per-sample path flies has no entry (none at all when no flight of the

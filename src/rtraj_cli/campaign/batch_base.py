@@ -74,13 +74,15 @@ class BatchBase:
 
 
 _BASES: dict[tuple, BatchBase] = {}
+MAX_BASES = 32  # a campaign's nominal flight and its failure combinations' (campaign.chunks)
 
 
 def base_of(campaign: Campaign) -> BatchBase:
-    key = (campaign.config_toml, campaign.solver)
+    key = (campaign.config_toml, campaign.solver, campaign.flown)
     base = _BASES.get(key)
     if base is None:
-        _BASES.clear()
+        if len(_BASES) >= MAX_BASES or not any(k[:2] == key[:2] for k in _BASES):
+            _BASES.clear()  # another campaign's, or too many failure combinations
         base = _BASES[key] = _buildbase_of(campaign)
     return base
 

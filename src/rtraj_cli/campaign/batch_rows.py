@@ -116,8 +116,8 @@ def summary_columns(
     flat["rail_exit_time_s"] = _numbers(at_event("t", plan.rail))
     stages = ["1", "2"] if len(plan.burnouts) == 2 else plan.stage_names
     for key, name in (("burnout_altitude_m", "z"), ("burnout_time_s", "t"), ("burnout_speed_m_s", "v")):
-        for stage, k in zip(stages, plan.burnouts):
-            flat[f"{key}_{stage}"] = _numbers(at_event(name, k))
+        for stage, k in zip(stages, plan.burnouts):  # k < 0: the stage did not fire (vehicle.failures)
+            flat[f"{key}_{stage}"] = _numbers(at_event(name, k)) if k >= 0 else [None] * n
     delta_v = segments["delta_v"]
     for name, group in plan.delta_v:
         flat[f"delta_v_m_s_{name}"] = _delta_v(delta_v, group)

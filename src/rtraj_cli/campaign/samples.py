@@ -34,6 +34,7 @@ from rtraj_cli.flight.simulate import simulate
 from rtraj_cli.io.model_inputs import load_model
 from rtraj_cli.vehicle.config_files import validate_config
 from rtraj_cli.vehicle.dispersion import apply_sample, draw_sample
+from rtraj_cli.vehicle.failures import failure_label
 
 
 def compile_kernel(config) -> None:
@@ -100,6 +101,7 @@ def run_sample(campaign: Campaign, index: int) -> SampleResult:
         "status": "ok",
         "error": None,
         "stochastic_seed": stochastic_seed,
+        "failure": failure_label(campaign.flown),
         **values,
     }
     try:

@@ -29,7 +29,8 @@ For two stages the sequences are the seed's seven (spec notes §1):
 ====  ==========================  =========  =======  ==========================
 
 For n stages the scheme is the same: rail 1, boost k at 2k, the coast after it (stage k
-attached) at 2k + 1 for k < n, then coast to apogee 2n + 1, drogue 2n + 2, main 2n + 3.
+attached) at 2k + 1 for k < n, then coast to apogee 2n + 1, drogue 2n + 2, main 2n + 3. A
+failure mode (vehicle.failures) leaves out what does not happen: a canopy, a stage's boost.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rtraj_cli.flight.events import ALTITUDE, APOGEE, RAIL_EXIT, TIME, TOUCHDOWN
-from rtraj_cli.flight.plan_numbers import NUMBER_FIELDS, Number, plan_numbers
+from rtraj_cli.flight.plan_numbers import NUMBER_FIELDS, Number, plan_numbers, sequence_names
 from rtraj_cli.flight.plan_tables import PlanTables
 from rtraj_cli.physics.stochastic import StochasticFactors
 from rtraj_cli.physics.weather import AtmosphereParameters, WindParameters
@@ -195,6 +196,7 @@ class Plan:
     # per NUMBER_FIELDS name, each segment's (or motor's) Number, None for a constant: where
     # a campaign's batch path sets each sample's numbers (rtraj_cli.campaign.batch)
     number_sources: dict = dataclasses.field(default_factory=dict)
+    failures: tuple[str, ...] = ()  # the failure modes flown (rtraj_cli.vehicle.failures)
 
     @property
     def segments(self) -> np.ndarray:
@@ -220,22 +222,6 @@ class Plan:
     def line_segments(self, line: int) -> range:
         """Return the indices of a line's segments."""
         return self.line_ranges[line]
-
-
-def _sequence_names(count: int) -> tuple[list[str], list[str]]:
-    """Return the names of the boost and staging-coast sequences, and of the events ending them."""
-    if count == 2:  # the seed's names
-        return ["boost", "coast (stage 1 attached)", "sustainer"], [
-            "stage 1 burnout", "stage 2 ignition", "stage 2 burnout",
-        ]  # fmt: skip
-    names, events = [], []
-    for k in range(1, count + 1):
-        names.append("boost" if count == 1 else f"boost {k}")
-        events.append(f"stage {k} burnout")
-        if k < count:
-            names.append(f"coast (stage {k} attached)")
-            events.append(f"stage {k + 1} ignition")
-    return names, events
 
 
 def stochastic_factors(model: FlightModel) -> StochasticFactors | None:
@@ -326,6 +312,44 @@ def _constants(model: FlightModel, stochastic: bool, attitude: bool) -> FlightCo
     )  # fmt: skip
 
 
+def _powered(draft: _Draft, stages, model: FlightModel, rail: int):
+    """Add the powered flight's segments after the rail: each stage's boost and the coast after
+    it; return the burnout segments (-1: a stage that does not fire), the delta-v and ideal
+    delta-v groups, the count of stages that fire and the mass numbers' prefix ("joined_": the
+    stages stay together)."""
+    count = len(stages)
+    powered_names, powered_events = sequence_names(count)
+    # the stages that fire: all, or those below the first that does not ignite (vehicle.failures);
+    # with a failed separation the stack flies as one body, the bottom stage's configuration
+    fired = count if model.unlit_stage < 0 else model.unlit_stage
+    joined = "" if model.separates else "joined_"
+    burnouts, delta_v, ideal = [], [], []
+    for k in range(count):
+        configuration = 0 if joined else k
+        if k >= fired:  # it does not fire: no burnout, no delta-v
+            burnouts.append(-1)
+            delta_v.append((stages[k].name, ()))
+            ideal.append((stages[k].name, ()))
+            if k + 1 < count:
+                delta_v.append((f"coast{k + 1}", ()))
+            continue
+        boost = draft.segment(powered_names.pop(0), powered_events.pop(0), configuration, k,
+                              Number(f"{joined}initial_mass", k), Number("mass_rate", k),
+                              Number("ignition_time", k), TIME, end_time=Number("burnout_time", k),
+                              watch=True)  # fmt: skip
+        burnouts.append(boost)
+        powered = (rail, boost) if k == 0 else (boost,)
+        delta_v.append((stages[k].name, powered))
+        ideal.append((stages[k].name, powered))
+        if k + 1 < count:
+            ending = powered_events.pop(0) + (" time (no ignition)" if k + 1 == fired else "")
+            coast = draft.segment(powered_names.pop(0), ending, configuration, -1,
+                                  Number(f"{joined}dry_mass", k), 0.0, Number("burnout_time", k), TIME,
+                                  end_time=Number("coast_end_time", k), watch=True)  # fmt: skip
+            delta_v.append(("staging_delay" if count == 2 else f"coast{k + 1}", (coast,)))
+    return burnouts, delta_v, ideal, fired, joined
+
+
 def build_plan(model: FlightModel) -> Plan:
     """Return the plan of a model's flight: the main line numbered as above, then each spent
     stage's line (its sequences numbered on from the main line's)."""
@@ -349,35 +373,26 @@ def build_plan(model: FlightModel) -> Plan:
         tables.motor(stage, draft.number(Number("ignition_time", k), "ignition_time"),
                      draft.number(Number("burn_time", k), "burn_time"))
 
-    powered_names, powered_events = _sequence_names(count)
     rail = draft.segment("rail", "rail exit", 0, 0, Number("initial_mass", 0),
                          Number("mass_rate", 0), 0.0, RAIL_EXIT, end_time=Number("burnout_time", 0),
                          on_rail=True)  # fmt: skip
-    burnouts, delta_v, ideal = [], [], []
-    for k in range(count):
-        boost = draft.segment(powered_names.pop(0), powered_events.pop(0), k, k,
-                              Number("initial_mass", k), Number("mass_rate", k),
-                              Number("ignition_time", k), TIME, end_time=Number("burnout_time", k),
-                              watch=True)  # fmt: skip
-        burnouts.append(boost)
-        powered = (rail, boost) if k == 0 else (boost,)
-        delta_v.append((stages[k].name, powered))
-        ideal.append((stages[k].name, powered))
-        if k + 1 < count:
-            coast = draft.segment(powered_names.pop(0), powered_events.pop(0), k, -1,
-                                  Number("dry_mass", k), 0.0, Number("burnout_time", k), TIME,
-                                  end_time=Number("coast_end_time", k), watch=True)  # fmt: skip
-            delta_v.append(("staging_delay" if count == 2 else f"coast{k + 1}", (coast,)))
+    burnouts, delta_v, ideal, fired, joined = _powered(draft, stages, model, rail)
+    descent_start = len(draft.rows)  # where a stage below an unlit one leaves
+    if fired < count:  # the unlit stack coasts on from the ignition that did not happen
+        descent_numbers = (Number(f"{joined}initial_mass", fired), Number("ignition_time", fired))
+    else:
+        descent_numbers = (Number(f"{joined}dry_mass", count - 1), Number("burnout_time", count - 1))
     drogue_descent, main_descent = draft.descent(
-        0, "", count - 1, Number("dry_mass", count - 1), Number("burnout_time", count - 1),
+        0, "", 0 if joined else min(fired, count - 1), *descent_numbers,
         model.recovery, Number("main_deploy_altitude", 0),
     )  # fmt: skip
     lines = [(0, 0, len(draft.rows), -1)]
 
     # each spent stage leaves at the next stage's ignition with its dry mass, and flies alone
     bodies = []
-    for k, stage in enumerate(stages[:-1]):
-        separation = burnouts[k + 1]  # the next stage's boost: the body leaves at its start
+    for k, stage in enumerate(stages[: min(fired, count - 1)] if not joined else ()):
+        # the next stage's boost: the body leaves at its start (or at the descent's, unlit)
+        separation = burnouts[k + 1] if k + 1 < fired else descent_start
         configuration = tables.spent_configuration(stage)
         first_segment = len(draft.rows)
         recovery = stage.spent_recovery
@@ -421,4 +436,5 @@ def build_plan(model: FlightModel) -> Plan:
         air_top=float(levels[-1]) - model.site.elevation if len(levels) else None,
         weather_source=model.weather.source,
         number_sources={name: tuple(values) for name, values in draft.sources.items()},
+        failures=model.failures,
     )

@@ -43,6 +43,11 @@ def plan_numbers(initial_mass, propellant_mass, burn_time, ignition_delay, main_
         ignition = ignition + burn_time[k]  # now the burnout
     burnout = [ignition_times[k] + burn_time[k] for k in range(count)]
     dry = [initial_mass[k] - propellant_mass[k] for k in range(count)]
+    spent = [dry[k] - initial_mass[k + 1] for k in range(count - 1)]
+    # the spent stages below stage k that a failed separation leaves on (vehicle.failures)
+    attached = [0.0]
+    for k in range(count - 1):
+        attached.append(attached[-1] + spent[k])
     return {
         "initial_mass": list(initial_mass),
         # seed eq. 2.3.1; or none, the mass following the impulse
@@ -54,7 +59,10 @@ def plan_numbers(initial_mass, propellant_mass, burn_time, ignition_delay, main_
         ],
         "dry_mass": dry,
         # a spent stage flies alone with its dry mass less the stack above it
-        "spent_mass": [dry[k] - initial_mass[k + 1] for k in range(count - 1)],
+        "spent_mass": spent,
+        # the stack with every stage below still on: no stage separated
+        "joined_initial_mass": [initial_mass[0], *(initial_mass[k] + attached[k] for k in range(1, count))],
+        "joined_dry_mass": [dry[0], *(dry[k] + attached[k] for k in range(1, count))],
         "ignition_time": ignition_times,
         "burn_time": list(burn_time),
         "burnout_time": burnout,
@@ -62,3 +70,19 @@ def plan_numbers(initial_mass, propellant_mass, burn_time, ignition_delay, main_
         "coast_end_time": [burnout[k] + ignition_delay[k + 1] for k in range(count - 1)],
         "main_deploy_altitude": [main_deploy_altitude],
     }
+
+
+def sequence_names(count: int) -> tuple[list[str], list[str]]:
+    """Return the names of the boost and staging-coast sequences, and of the events ending them."""
+    if count == 2:  # the seed's names
+        return ["boost", "coast (stage 1 attached)", "sustainer"], [
+            "stage 1 burnout", "stage 2 ignition", "stage 2 burnout",
+        ]  # fmt: skip
+    names, events = [], []
+    for k in range(1, count + 1):
+        names.append("boost" if count == 1 else f"boost {k}")
+        events.append(f"stage {k} burnout")
+        if k < count:
+            names.append(f"coast (stage {k} attached)")
+            events.append(f"stage {k + 1} ignition")
+    return names, events

@@ -229,7 +229,7 @@ def flight_warnings(plan: Plan, record: FlightRecord, results: dict[str, list] |
                     )
             if k == early:
                 label = _label(plan, k)
-                last_burnout = plan.event_names[plan.burnouts[-1]]
+                last_burnout = plan.event_names[[k for k in plan.burnouts if k >= 0][-1]]
                 warnings.append(
                     f"apogee reached during {label} at t = {float(outcome['early_apogee_time']):.3f} s, "
                     f"before {last_burnout}"
@@ -309,13 +309,16 @@ def build_summary(plan: Plan, record: FlightRecord, solver: dict, warnings: list
 
     def per_stage(column: str) -> list | dict:
         # a boost ended by a touchdown has no burnout: its end event is the landing
-        values = [None if results["landed"][k] else event(k, column) for k in plan.burnouts]
+        # a stage that did not fire (vehicle.failures) has none either
+        values = [None if k < 0 or results["landed"][k] else event(k, column) for k in plan.burnouts]
         if len(values) == 2:  # the seed's two stages: a list, as summary.json always had
             return values
         return dict(zip(plan.stage_names, values))
 
+    failures = {"failures": list(plan.failures)} if plan.failures else {}  # only where some are flown
     return {
         "version": __version__,
+        **failures,
         "apogee_m": results["apogee"][top],
         "apogee_time_s": results["apogee_time"][top],
         "rail_exit_speed_m_s": event(plan.rail, "v"),

@@ -42,7 +42,9 @@ def _delta_v_label(name: str) -> str:
 
 def summary_rows(summary: dict) -> list[tuple[str, object, str]]:
     """Return the flight summary's rows (quantity, value, unit) from summary.json, vehicle only."""
+    failures = [("failure modes flown", ", ".join(summary["failures"]), "")] if summary.get("failures") else []
     return [
+        *failures,
         ("apogee (above the site)", summary["apogee_m"], "m"),
         ("time to apogee", summary["apogee_time_s"], "s"),
         ("rail exit speed", summary["rail_exit_speed_m_s"], "m/s"),

@@ -319,9 +319,9 @@ def _words(value: int) -> list[int]:
     return words or [0]
 
 
-def _pcg64_states(seed: int, indices: list[int]) -> list[dict | None]:
-    """Return the bit-generator state of `default_rng([seed, i])` for each i (None: work
-    it out the slow way, for an index of more than 32 bits).
+def _pcg64_states(seed: int, indices: list[int], extra: tuple[int, ...] = ()) -> list[dict | None]:
+    """Return the bit-generator state of `default_rng([seed, i, *extra])` for each i (None: work
+    it out the slow way, for an index of more than 32 bits); extra: 32-bit words (vehicle.failures).
 
     SeedSequence([seed, i]) hashes the integers' 32-bit words into a pool of four and draws
     PCG64's 128-bit state and increment from it: the same uint32 arithmetic here, on the
@@ -333,7 +333,10 @@ def _pcg64_states(seed: int, indices: list[int]) -> list[dict | None]:
     if not len(index) or index.max() >= 2**32 or seed < 0:
         return [None] * len(index)
     n = len(index)
+    if any(not 0 <= word < 2**32 for word in extra):
+        return [None] * len(index)
     entropy = [np.full(n, word, dtype=np.uint32) for word in _words(seed)] + [index.astype(np.uint32)]
+    entropy += [np.full(n, word, dtype=np.uint32) for word in extra]
     hash_const = _INIT_A
 
     def hashmix(value):
@@ -372,7 +375,7 @@ def _pcg64_states(seed: int, indices: list[int]) -> list[dict | None]:
         state = (state * _PCG_MULTIPLIER + increment) & _MASK_128
         states.append({"bit_generator": "PCG64", "state": {"state": state, "inc": increment},
                        "has_uint32": 0, "uinteger": 0})  # fmt: skip
-    if states[0]["state"] != np.random.PCG64(np.random.SeedSequence([seed, int(index[0])])).state["state"]:
+    if states[0]["state"] != np.random.PCG64(np.random.SeedSequence([seed, int(index[0]), *extra])).state["state"]:
         return [None] * n
     return states
 

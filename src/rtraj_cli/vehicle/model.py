@@ -8,6 +8,7 @@ edge (`rtraj_cli.io.model_inputs`), so that a model can be built without any fil
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -26,6 +27,7 @@ from rtraj_cli.vehicle.aerodynamics_model import (  # noqa: F401 - re-exported: 
 )
 from rtraj_cli.vehicle.config import Config, stage_key
 from rtraj_cli.vehicle.curves import DragCurve, ThrustCurve
+from rtraj_cli.vehicle.failures import flown_modes
 from rtraj_cli.vehicle.inputs import ModelInputs, StageInputs
 from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS, Recovery, Stage
 from rtraj_cli.vehicle.weather import Weather, build_weather
@@ -132,6 +134,11 @@ class FlightModel:
     stochastic_seed: int
     stochastic_interval: float  # [s]
     attitude_model: str = "auto"  # [solver] attitude: "point_mass" flies every body as a point
+    # the failure modes flown ([failures] at probability 1, rtraj_cli.vehicle.failures): the
+    # canopies that fail are left out of `recovery` and the stages' `spent_recovery`
+    failures: tuple[str, ...] = ()
+    unlit_stage: int = -1  # the first stage (0-based) that does not ignite; -1: every one does
+    separates: bool = True  # False: no stage separates, the stack flies as one body
 
 
 def _canopy(recovery: Recovery, name: str) -> Canopy | None:
@@ -296,7 +303,25 @@ def build_model(config: Config, inputs: ModelInputs) -> FlightModel:
         except (FloatingPointError, OverflowError, ZeroDivisionError) as error:
             raise InputError(f"the configuration's values overflow when the flight model is built ({error})") from None
     _check_model(config, model)
-    return model
+    return _failed(model, flown_modes(config.failures))
+
+
+def _failed(model: FlightModel, modes: tuple[str, ...]) -> FlightModel:
+    """Return the model with failure modes applied (rtraj_cli.vehicle.failures)."""
+    if not modes:
+        return model
+
+    def without(recovery: RecoveryModel | None, prefix: str) -> RecoveryModel | None:
+        if recovery is None:
+            return None
+        failed = {name for name in ("drogue", "main") if f"{prefix}recovery.{name}" in modes}
+        return dataclasses.replace(recovery, **dict.fromkeys(failed))
+
+    stages = tuple(dataclasses.replace(stage, spent_recovery=without(stage.spent_recovery, f"stage{k + 1}."))
+                   for k, stage in enumerate(model.stages))  # fmt: skip
+    unlit = [k for k in range(1, len(stages)) if f"stage{k + 1}.ignition" in modes]
+    return dataclasses.replace(model, stages=stages, recovery=without(model.recovery, ""), failures=modes,
+                               unlit_stage=min(unlit, default=-1), separates="staging.separation" not in modes)  # fmt: skip
 
 
 def site_numbers(latitude_deg: float, elevation: float, ground_temperature: float | None,
