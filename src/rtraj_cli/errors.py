@@ -20,3 +20,9 @@ class FlightError(RtrajError):
     """The flight could not be simulated (exit status 1); the message names sequence and time."""
 
     exit_code = 1
+
+
+class RiskExceeded(RtrajError):
+    """A campaign's risk is over `--max-risk` (exit status 3): the results are written."""
+
+    exit_code = 3

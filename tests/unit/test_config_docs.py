@@ -54,7 +54,7 @@ TABLES: tuple[tuple[str, type[Section], str], ...] = (
     ("[solver]", SolverSettings, "optional"),
     ("[display]", DisplaySettings, "optional"),
     ("[stochastics]", StochasticSettings, "optional"),
-    ("[range] (`rtraj aim`'s limits, [docs/range-safety.md](range-safety.md))", RangeSettings, "optional"),
+    ("[range] (the range's limits and areas, [docs/range-safety.md](range-safety.md))", RangeSettings, "optional"),
 )
 TABLE_VALUED = ("recovery", "aerodynamics")  # a stage's tables: rows of their own
 
@@ -82,6 +82,8 @@ def default_text(field) -> str:
         return "none"
     if isinstance(default, str):
         return f'`"{default}"`' if default else '`""`'
+    if isinstance(default, list):
+        return f"`{default!r}`"
     return f"`{_number(default)}`"
 
 
@@ -92,6 +94,8 @@ def allowed_text(field) -> str:
     if choices:
         return ", ".join(f'`"{choice}"`' for choice in choices)
     types = {annotation, *typing.get_args(annotation)} - {type(None)}
+    if typing.get_origin(annotation) is list:
+        return "a list of text"
     if bool in types:
         return "`true` or `false`"
     if str in types:
@@ -133,8 +137,9 @@ def table_rows(section: type[Section], table: str) -> list[str]:
 def key_tables() -> str:
     """Return the doc's generated tables: every key of every table, its default and what it allows."""
     parts = [
-        "Top level: `title` (text, default `\"\"`) and `[dispersion]` (`rtraj montecarlo`'s, "
-        "[docs/montecarlo.md](montecarlo.md)).",
+        "Top level: `title` (text, default `\"\"`), `[dispersion]` (`rtraj montecarlo`'s, "
+        "[docs/montecarlo.md](montecarlo.md)) and `[failures]` (failure modes and their probabilities, "
+        "[docs/range-safety.md](range-safety.md#failures)).",
     ]
     for heading, section, needed in tables():
         table = next((name for name, cls in _config_tables().items() if cls is section), "")

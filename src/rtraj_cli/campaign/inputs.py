@@ -29,7 +29,10 @@ def input_files(config: Config) -> list[str]:
     """
     tables = [table for stage in config.stage_tables for table in (stage, stage.aerodynamics) if table is not None]
     paths = {getattr(table, key, None) for table in tables for key in CURVE_KEYS}
-    paths |= {getattr(getattr(config, name), key, None) for name, keys in FILE_KEYS.items() for key in keys}
+    for name, keys in FILE_KEYS.items():
+        for key in keys:
+            value = getattr(getattr(config, name), key, None)
+            paths |= set(value) if isinstance(value, list) else {value}  # a list: [range] keep_out
     return sorted(path for path in paths if isinstance(path, str))
 
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import tomli_w
 
+from rtraj_cli.analysis.containment import range_areas
 from rtraj_cli.campaign.inputs import input_digests
 from rtraj_cli.campaign.samples import compile_kernel
 from rtraj_cli.campaign.schema import FLIGHT_TIMEOUT_S, Campaign, result_columns
@@ -32,14 +33,18 @@ def prepare_campaign(
         config, config_path = config_path, "the configuration"
     else:
         config = load_config(config_path)
+    failures = dict(config.failures)
+    if failures:  # the campaign's own flight flies none: each sample draws its modes
+        config = config.model_copy(update={"failures": {}})
     model = load_model(config)
+    range_areas(config)  # its files read and checked before any flight (exit 2)
     inputs = input_digests(config)  # what the model read, for --resume to check
     dispersion = parse_dispersion(config.dispersion, str(config_path), len(model.stages))
     plan = build_plan(model)
     if solver == "compiled":
         compile_kernel(config)
     raw = config_to_dict(config)
-    config_toml = tomli_w.dumps(raw)
+    config_toml = tomli_w.dumps({**raw, "failures": failures} if failures else raw)
     raw.pop("dispersion", None)
     nominal = nominal_values(config, dispersion)
     check_samples_valid(raw, dispersion, nominal, str(config_path))
@@ -55,6 +60,7 @@ def prepare_campaign(
         result_columns=result_columns(plan),
         bodies=tuple(body.name for body in plan.bodies),
         inputs=inputs,
+        failures=failures,
     )
     if solver == "compiled":
         from rtraj_cli.campaign import batch

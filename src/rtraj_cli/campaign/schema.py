@@ -36,7 +36,7 @@ BODY_COLUMNS = ("separation_time_s", "apogee_m", "impact_time_s", "impact_x_m", 
 # warnings and skipped sequences are kept in columns of their own.
 # the attitude model's figures come from a flight's trajectory, which a campaign's batch path
 # does not make: no sample has them, whichever path flew it (docs/attitude.md)
-SUMMARY_NOT_FLATTENED = ("version", "sequences", "skipped_sequences", "warnings", "solver", "bodies",
+SUMMARY_NOT_FLATTENED = ("version", "failures", "range", "sequences", "skipped_sequences", "warnings", "solver", "bodies",
                          "static_margin_rail_exit_cal", "min_static_margin_cal", "max_angle_of_attack_deg")  # fmt: skip
 
 
@@ -95,6 +95,11 @@ class Campaign:
     bodies: tuple[str, ...] = ()  # the spent stages' names
     # {path: SHA-256} of every file the configuration names, as it was read (campaign.inputs)
     inputs: dict[str, str] = field(default_factory=dict)
+    # the [failures] table's probabilities (rtraj_cli.vehicle.failures); each sample draws its modes
+    failures: dict[str, float] = field(default_factory=dict)
+    # the modes this campaign's `raw` flies: () for the campaign itself; a chunk's samples that
+    # drew modes fly as a copy with those (campaign.chunks)
+    flown: tuple[str, ...] = ()
 
 
 @dataclass
@@ -125,6 +130,7 @@ def samples_schema(paths: list[str], result_columns: tuple[str, ...] = RESULT_CO
         pa.field("status", pa.string()),
         pa.field("error", pa.string()),
         pa.field("stochastic_seed", pa.int64()),
+        pa.field("failure", pa.string()),  # the failure modes flown, joined by "+"; "" for none
     ]
     fields += [pa.field(path, pa.float64()) for path in paths]
     fields += [pa.field(name, pa.float64()) for name in result_columns]

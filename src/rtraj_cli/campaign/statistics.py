@@ -13,6 +13,7 @@ import numpy as np
 import pyarrow as pa
 
 from rtraj_cli import __version__
+from rtraj_cli.analysis.containment import containment, range_areas
 from rtraj_cli.io.arrow_arrays import numpy_column
 
 if TYPE_CHECKING:
@@ -170,7 +171,7 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
             "min": sampled["min"],
             "max": sampled["max"],
         }
-    return {
+    statistics = {
         "rtraj_version": __version__,
         "seed": campaign.seed,
         "samples": table.num_rows,
@@ -192,4 +193,61 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
             for body in campaign.bodies
         },
         "inputs": inputs,
+    }
+    if any(probability > 0.0 for probability in campaign.failures.values()):
+        statistics["failure_modes"] = failure_mode_statistics(table, campaign, is_ok)
+    areas = campaign_areas(campaign)
+    if areas is not None:
+        samples = numpy_column(table.column("sample"))
+        bodies = {"vehicle": ("landing_x_m", "landing_y_m")}
+        bodies.update({body: (f"{body}_impact_x_m", f"{body}_impact_y_m") for body in campaign.bodies})
+        points = {}
+        for name, (x_name, y_name) in bodies.items():
+            x, y = ok_column(x_name), ok_column(y_name)
+            finite = np.isfinite(x) & np.isfinite(y)
+            points[name] = (samples[is_ok][finite], x[finite], y[finite])
+        statistics["containment"] = containment(areas, points)
+    return statistics
+
+
+def campaign_areas(campaign: Campaign):
+    """Return a campaign's range areas in its frame ([range] boundary, keep_out), None if none."""
+    range_table = campaign.raw.get("range") or {}
+    if not range_table.get("boundary") and not range_table.get("keep_out"):
+        return None
+    from rtraj_cli.vehicle.config_files import validate_config
+
+    return range_areas(validate_config(campaign.raw, "the campaign's configuration"))
+
+
+def failure_mode_statistics(table: pa.Table, campaign: Campaign, is_ok: np.ndarray) -> dict:
+    """Return dispersion.json's failure modes: each mode's probability, the samples that flew
+    it and their share; and the statistics and ellipses of the nominal samples alone (those
+    that flew no mode; the top-level ones are of every sample)."""
+    labels = table.column("failure").to_pylist() if "failure" in table.column_names else [""] * table.num_rows
+    flown = [set(label.split("+")) if label else set() for label in labels]
+    samples = max(table.num_rows, 1)
+    modes = {}
+    for mode, probability in campaign.failures.items():
+        count = sum(mode in modes_of for modes_of in flown)
+        modes[mode] = {"probability": probability, "samples": count, "share": count / samples}
+    nominal = is_ok & np.array([not modes_of for modes_of in flown], dtype=bool)
+
+    def column(name: str) -> np.ndarray:
+        return _column(table, name, nominal)
+
+    return {
+        "modes": modes,
+        "samples_with_a_failure": int(sum(bool(modes_of) for modes_of in flown)),
+        "nominal": {
+            "samples": int(nominal.sum()),
+            "statistics": {
+                **{name: describe(column(name)) for name in STATISTICS_QUANTITIES},
+                **{f"{body}_{name}": describe(column(f"{body}_{name}"))
+                   for body in campaign.bodies for name in BODY_QUANTITIES},
+            },
+            "landing": landing_ellipses(column("landing_x_m"), column("landing_y_m")),
+            "impacts": {body: landing_ellipses(column(f"{body}_impact_x_m"), column(f"{body}_impact_y_m"))
+                        for body in campaign.bodies},
+        },
     }

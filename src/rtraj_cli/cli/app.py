@@ -30,6 +30,9 @@ from rtraj_cli.cli.display import print_plot_index, print_table, show_after_run,
 from rtraj_cli.cli.report import REPORT_HELP, report_after_run
 from rtraj_cli.errors import FlightError, InputError
 
+FAIL_HELP = ("Fly this failure mode (repeatable): recovery.drogue, recovery.main, stageK.recovery.drogue|main, "
+             "stageK.ignition, staging.separation; the same as --set failures.MODE=1 (docs/range-safety.md).")
+
 # click's exception classes, from the click that typer runs on (a vendored copy in recent typer)
 _ClickException = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
 
@@ -49,6 +52,8 @@ COMMANDS = {
     "motor": "rtraj_cli.cli.motor",
     "wind": "rtraj_cli.cli.wind",
     "aim": "rtraj_cli.cli.aim",
+    "hazard": "rtraj_cli.cli.hazard",
+    "window": "rtraj_cli.cli.window",
     "export": "rtraj_cli.cli.export",
     "report": "rtraj_cli.cli.report",
     "log": "rtraj_cli.cli.log",
@@ -222,6 +227,7 @@ def run(
         ),
     ] = "reference",
     report: Annotated[bool, typer.Option("--report", help=REPORT_HELP)] = False,
+    fail: Annotated[list[str] | None, typer.Option("--fail", help=FAIL_HELP)] = None,
 ):
     """Simulate one flight and write trajectory.parquet, events.parquet, summary.json, resolved_config.toml."""
     with quick_imports():
@@ -231,6 +237,7 @@ def run(
         from rtraj_cli.io.result_sets import ResultSet
         from rtraj_cli.io.results import PLOTS_DIR, RUN_SET, write_results
         from rtraj_cli.vehicle.config_files import config_to_dict, load_config
+        from rtraj_cli.vehicle.failures import parse_fail_option
 
     started = time.perf_counter()
     settings = list(overrides or [])
@@ -238,6 +245,7 @@ def run(
         if seed < 0:
             raise InputError(f"--seed: must be an integer >= 0, got {seed}")
         settings.append(f"stochastics.seed={seed}")
+    settings += parse_fail_option(fail or [])
     option = "-o" if outdir is not None else "the output directory"
     target = check_output_dir(outdir if outdir is not None else Path("results") / config.stem, option)
     cfg = load_config(config, settings)
@@ -247,6 +255,7 @@ def run(
     # the configuration is never written over: `rtraj run config.toml -o .` writes beside it
     check_output_dir(target, option, RUN_SET, writes, inputs=[config])
     model = load_model(cfg)
+    add_range = _range_step(cfg)  # its files read and checked before the flight
     if solver not in ("reference", "compiled"):
         raise InputError(f"--solver: must be reference or compiled, got {solver!r}")
     solve_started = time.perf_counter()
@@ -274,6 +283,7 @@ def run(
     solve_time = time.perf_counter() - solve_started
     # the configuration's own warnings (a steep rail) are the flight's: summary.json, the report
     results.summary["warnings"][:0] = [f"{config}: {line}" for line in cfg.warnings]
+    add_range(results.summary)
     interrupts.check()  # an interrupt the kernel's loading swallowed: nothing is written
     results.summary["solver"]["wall_time_s"] = solve_time
     with ResultSet(target, RUN_SET) as result_set:  # the old set stays until the new is whole
@@ -289,6 +299,18 @@ def run(
             warn(warning)
     if not (as_json or quiet):
         _show_run(target, results, display, plotted, solve_time, started)
+
+
+def _range_step(cfg):
+    """Return the function that adds where the bodies land against the [range] areas and the
+    apogee against its ceiling to a summary (analysis.containment, imported only if needed)."""
+    limits = cfg.range
+    if limits.boundary is None and not limits.keep_out and limits.ceiling_above_site(0.0) is None:
+        return lambda summary: None
+    from rtraj_cli.analysis.containment import add_range_entry, range_areas
+
+    areas = range_areas(cfg)
+    return lambda summary: add_range_entry(summary, areas, cfg)
 
 
 def _show_run(target: Path, results, display, plotted, solve_time: float, started: float) -> None:

@@ -90,24 +90,18 @@ def montecarlo(
         ),
     ] = "auto",
     report: Annotated[bool, typer.Option("--report", help=REPORT_HELP)] = False,
+    max_risk: Annotated[float | None, typer.Option("--max-risk", help=MAX_RISK_HELP)] = None,
 ):
     """Fly N dispersed flights; write samples.parquet and dispersion.json."""
     from rtraj_cli.campaign.executors import default_workers
     from rtraj_cli.campaign.prepare import prepare_campaign
 
     check_campaign_options(samples, seed, workers, flight_timeout)
-    if workers is not None and scheduler is not None:
-        raise InputError(
-            "--workers and --scheduler: give one; on a Dask cluster its workers fly the samples"
-        )
-    if scheduler is not None:
-        from rtraj_cli.campaign.executors import check_scheduler_address
-
-        check_scheduler_address(scheduler)
+    _check_parallel(workers, scheduler)
     target = _campaign_dir(config, outdir, trajectories)
     limit = _flight_time_limit(flight_timeout)
     path = _solver_path(solver, quiet)
-    campaign = prepare_campaign(config, seed, trajectories, limit, path)
+    campaign = _check_max_risk(max_risk, config, lambda: prepare_campaign(config, seed, trajectories, limit, path))
     identical = _nothing_varies(campaign)
     if not quiet:
         if identical:
@@ -126,6 +120,46 @@ def montecarlo(
         if identical:  # again under the tables, where it is read: their spread is rounding
             warn(_identical_words(config, f"the {samples} flights") + "; their spread above is rounding, "
                  "not dispersion (configs/spaceport_campaign.toml has a [dispersion] table)")
+    if max_risk is not None:
+        _check_risk(statistics, max_risk, target)
+
+
+def _check_parallel(workers: int | None, scheduler: str | None) -> None:
+    """Raise InputError for --workers with --scheduler, or a malformed --scheduler address."""
+    if workers is not None and scheduler is not None:
+        raise InputError("--workers and --scheduler: give one; on a Dask cluster its workers fly the samples")
+    if scheduler is not None:
+        from rtraj_cli.campaign.executors import check_scheduler_address
+
+        check_scheduler_address(scheduler)
+
+
+def _check_max_risk(max_risk: float | None, config: Path, prepare):
+    """Return the campaign `prepare()` makes, --max-risk checked before and against it (exit 2)."""
+    if max_risk is not None and not 0.0 <= max_risk <= 1.0:
+        raise InputError(f"--max-risk {max_risk:g}: a probability in [0, 1]")
+    campaign = prepare()
+    range_table = campaign.raw.get("range") or {}
+    if max_risk is not None and not (range_table.get("boundary") or range_table.get("keep_out")):
+        raise InputError(f"--max-risk: {config} gives no [range] boundary or keep_out to take the risk of")
+    return campaign
+
+
+def _check_risk(statistics: dict, max_risk: float, target: Path) -> None:
+    """Raise RiskExceeded (exit 3) where a containment probability's upper bound exceeds max_risk."""
+    from rtraj_cli.analysis.containment import highest_risk
+    from rtraj_cli.errors import RiskExceeded
+
+    worst = highest_risk(statistics["containment"])
+    if worst is not None and worst[0] > max_risk:
+        raise RiskExceeded(
+            f"--max-risk {max_risk:g}: the risk's 95 % upper bound is {worst[0]:.3g} ({worst[1]}); "
+            f"the results are in {target}/ (dispersion.json, containment)"
+        )
+
+
+MAX_RISK_HELP = ("Exit 3 when the 95 % upper bound of any body's probability of landing outside the [range] boundary "
+                 "or in a keep-out zone exceeds P (for CI and launch-day scripts).")
 
 
 def _campaign_dir(config: Path, outdir: Path | None, trajectories: bool) -> Path:

@@ -97,6 +97,8 @@ def landing_figure(samples: pa.Table, statistics: dict) -> Figure:
             axes.plot(cx / factor, cy / factor, "+", color="#3d3d3d", markersize=10,
                       label="mean landing point" if index == 0 else None)  # fmt: skip
     axes.plot(0.0, 0.0, "^", color="#2a9d55", markersize=9, label="launch site")
+    if "containment" in statistics:
+        _range_areas(axes, statistics["containment"], factor)
     axes.set_aspect("equal", adjustable="datalim")
     axes.autoscale_view()
     axes.set_xlabel(f"x [{unit}]")
@@ -114,6 +116,29 @@ def landing_figure(samples: pa.Table, statistics: dict) -> Figure:
         )
     )
     return figure
+
+
+def _range_areas(axes, section: dict, factor: float) -> None:
+    """Draw the [range] areas (the boundary's edge, the keep-out zones filled) and mark the
+    points that count against the range, the view kept on the points (an area may be large)."""
+    from matplotlib.patches import Polygon
+
+    limits = axes.dataLim.frozen()
+    for area in section["outlines"]:
+        boundary = area["kind"] == "boundary"
+        for polygon in area["polygons"]:
+            for r, ring in enumerate([polygon["exterior"], *polygon["interiors"]]):
+                label = (f"boundary ({area['name']})" if boundary else f"keep-out ({area['name']})") if r == 0 else None
+                axes.add_patch(Polygon(np.asarray(ring) / factor, closed=True, fill=not boundary and r == 0,
+                                       facecolor="#d62828" if not boundary else "none", alpha=0.25 if not boundary else 1.0,
+                                       edgecolor="#1d3557" if boundary else "#d62828", linestyle="--" if boundary else "-",
+                                       linewidth=1.3, label=label if r == 0 and polygon is area["polygons"][0] else None,
+                                       zorder=0.5))  # fmt: skip
+    flagged = section["samples"]
+    if flagged:
+        axes.scatter([p["x_m"] / factor for p in flagged], [p["y_m"] / factor for p in flagged], s=22, marker="x",
+                     color="#d62828", linewidths=1.0, label=f"against the range ({section['samples_total']})")  # fmt: skip
+    axes.dataLim.set(limits)  # the view is the points' and the ellipses', not the areas'
 
 
 def apogee_figure(samples: pa.Table, statistics: dict) -> Figure:

@@ -53,4 +53,35 @@ def statistics_tables(statistics: dict) -> list[Table]:
                 )  # fmt: skip
         landing.caption = "orientation: of the major axis from +x toward +y"
         tables.append(landing)
+    if "failure_modes" in statistics:
+        tables.append(failure_table(statistics["failure_modes"]))
+    if "containment" in statistics:
+        tables.append(containment_table(statistics["containment"]))
     return tables
+
+
+def failure_table(section: dict) -> Table:
+    """Return the table of the failure modes drawn: probability, samples, share."""
+    table = Table(title=f"Failure modes ({section['nominal']['samples']} samples flew none)", title_justify="left")
+    for name in ("mode", "probability", "samples", "share"):
+        table.add_column(name, justify="left" if name == "mode" else "right")
+    for mode, entry in section["modes"].items():
+        table.add_row(mode, f"{entry['probability']:g}", str(entry["samples"]), f"{entry['share']:.2%}")
+    table.caption = "statistics and ellipses above: every sample; dispersion.json has the nominal samples' too"
+    return table
+
+
+def containment_table(section: dict) -> Table:
+    """Return the table of the landing points against the range: count, probability, 95 % interval."""
+    table = Table(title="Range containment (landing points against the [range] areas)", title_justify="left")
+    for name in ("body", "where", "count", "probability", "95 % interval"):
+        table.add_column(name, justify="left" if name in ("body", "where") else "right")
+    for body, entry in section["bodies"].items():
+        rows = ([("outside the boundary", entry["outside_boundary"])] if "outside_boundary" in entry else [])
+        rows += [(f"in keep-out {zone}", figure) for zone, figure in entry["keep_out"].items()]
+        for k, (where, figure) in enumerate(rows):
+            low, high = figure["interval"]
+            table.add_row(body if k == 0 else "", where, f"{figure['count']} of {figure['n']}",
+                          _fmt(figure["probability"]), f"{low:.3g} - {high:.3g}")  # fmt: skip
+    table.caption = f"{section['samples_total']} landing points count against the range (listed in dispersion.json)"
+    return table

@@ -27,6 +27,7 @@ from rtraj_cli.io.results import (
     read_resolved_config,
     read_results,
 )
+from rtraj_cli.present import map_range
 from rtraj_cli.present.geography import SiteFrame, ellipse_outline, site_frame, to_geodetic
 from rtraj_cli.present.tables import noise_floors
 
@@ -90,6 +91,7 @@ class MapContent:
     areas: list[Area] = field(default_factory=list)
     csv_header: tuple[str, ...] = ()
     csv_rows: list[tuple] = field(default_factory=list)
+    range_areas: list = field(default_factory=list)  # map_range.RangeArea: a campaign's [range] areas
 
 
 def _body_name(body: int) -> str:
@@ -231,6 +233,7 @@ def campaign_content(directory: str | Path) -> MapContent:
                 content.csv_rows.append((f"{kind} ellipse", body, "", sigma, vertex, float(x[vertex]),
                                          float(y[vertex]), float(lat[vertex]), float(lon[vertex]),
                                          float(alt[vertex])))  # fmt: skip
+    map_range.add_range(content, statistics)
     return content
 
 
@@ -281,6 +284,7 @@ def geojson_text(content: MapContent) -> str:
                       "probability": area.probability}  # fmt: skip
         features.append({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [ring]},
                          "properties": properties})  # fmt: skip
+    features += map_range.geojson_features(content, LONLAT_DECIMALS)
     collection = {"type": "FeatureCollection", "name": content.title, "features": features}
     return json.dumps(collection, separators=(",", ":"), allow_nan=False) + "\n"
 
@@ -396,6 +400,7 @@ def kml_text(content: MapContent) -> str:
             polygon.tessellate = 1
             polygon.description = f"{area.sigma}-sigma ellipse; {area.probability:.1%} of a bivariate normal inside"
             polygon.style = _area_style(simplekml, area.sigma, area.body)
+    map_range.add_kml(kml, content, _kml_colour)
     return conform(kml.kml(format=False))  # unformatted: simplekml formats through minidom, slowly
 
 

@@ -28,6 +28,7 @@ from typing import Any
 
 from pydantic import ConfigDict, Field, PrivateAttr, model_validator
 
+from rtraj_cli.vehicle.failures import check_failures
 from rtraj_cli.vehicle.range_section import RangeSettings
 from rtraj_cli.vehicle.sections import (
     DisplaySettings,
@@ -163,6 +164,9 @@ class Config(Section):
     # `rtraj montecarlo`'s [dispersion] table, validated by rtraj_cli.vehicle.dispersion; a
     # single flight ignores it.
     dispersion: dict[str, Any] = Field(default_factory=dict)
+    # failure modes and their probabilities (rtraj_cli.vehicle.failures): a campaign draws
+    # them per sample; a single flight flies those of probability 1
+    failures: dict[str, Any] = Field(default_factory=dict)
     # what a valid configuration may mean otherwise than meant, one line each (`warnings`)
     _warnings: tuple[str, ...] = PrivateAttr(default=())
 
@@ -227,6 +231,7 @@ class Config(Section):
                     f"{stage_key(k, seed_form, 'initial_mass')} - {stage_key(k, seed_form, 'propellant_mass')} "
                     f"({stack_after_burn:g} kg)"
                 )
+        check_failures(self.failures, self)
         return self
 
     @property
@@ -260,7 +265,7 @@ def stage_key(index: int, seed_form: bool, key: str) -> str:
 
 
 CURVE_KEYS = ("thrust_curve", "drag_curve", "spent_drag_curve", "drag_curve_power_on", "aero_curve")
-FILE_KEYS = {"wind": ("file",)}  # other tables' file paths, relative to the configuration
+FILE_KEYS = {"wind": ("file",), "range": ("boundary", "keep_out")}  # other tables' file paths (or lists of them), relative to the configuration
 # The tables of a configuration by name; stage1 .. stage5 stand for the stages in either form.
 SECTIONS: dict[str, type[Section]] = {
     **{

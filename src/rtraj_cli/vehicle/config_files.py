@@ -88,6 +88,11 @@ def locate(raw: dict, path: list[str], create: bool = False, what: str = "key") 
 
 
 def _apply_override(raw: dict, path: list[str], value: Any, text: str) -> None:
+    if path[0] == "failures" and len(path) > 1:  # its keys are dotted modes: recovery.main
+        if not isinstance(raw.setdefault("failures", {}), dict):
+            raise InputError(f"--set {text!r}: failures is not a table")
+        raw["failures"][".".join(path[1:])] = value
+        return
     table, key, section = locate(raw, path, create=True, what="--set")
     if section is not None:
         # a value in another unit replaces the configured one instead of clashing with it
@@ -97,6 +102,8 @@ def _apply_override(raw: dict, path: list[str], value: Any, text: str) -> None:
                     table.pop(f"{base}_{suffix}", None)
         if key in (*CURVE_KEYS, *FILE_KEYS.get(path[0], ())) and isinstance(value, str):
             value = str(Path(value).expanduser().resolve())
+        elif key in FILE_KEYS.get(path[0], ()) and isinstance(value, list):
+            value = [str(Path(item).expanduser().resolve()) if isinstance(item, str) else item for item in value]
     # an angle in the other convention (rail_heading_deg for rail_azimuth_deg) replaces it too
     for alternative, seed_key in ALTERNATIVE_KEYS.get(path[0], {}).items() if len(path) == 2 else ():
         if key in (alternative, seed_key):
@@ -120,6 +127,9 @@ def _resolve_paths(raw: dict, base: Path) -> None:
         for key in keys:
             if isinstance(table.get(key), str):
                 table[key] = str((base / Path(table[key]).expanduser()).resolve())
+            elif isinstance(table.get(key), list):  # a list of files ([range] keep_out)
+                table[key] = [str((base / Path(item).expanduser()).resolve()) if isinstance(item, str) else item
+                              for item in table[key]]  # fmt: skip
 
 
 def _table_of(loc: list) -> tuple[str, type[Section] | None]:
@@ -301,5 +311,9 @@ def config_from_raw(raw: dict, base: str | Path, overrides: tuple[str, ...] | li
 
 
 def config_to_dict(config: Config) -> dict:
-    """Return the resolved configuration as a TOML-ready dict (None values left out)."""
-    return config.model_dump(exclude_none=True)
+    """Return the resolved configuration as a TOML-ready dict (None values and an empty
+    [failures] table left out)."""
+    raw = config.model_dump(exclude_none=True)
+    if not raw.get("failures"):
+        raw.pop("failures", None)
+    return raw

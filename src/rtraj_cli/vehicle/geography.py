@@ -1,4 +1,4 @@
-"""Where the frame O lies on the Earth: local x, y, z of a result <-> WGS84 latitude, longitude.
+"""Where the frame O lies on the Earth: local x, y, z of a result <-> WGS84 latitude, longitude (vehicle layer: the range areas, the maps).
 
 The frame O has its origin at the launch site, z up, and its x axis along the bearing
 ``launch_site.x_heading_deg`` from true north (90, the default: x east, y north); y is
