@@ -285,3 +285,38 @@ def test_run_report_with_json_keeps_stdout_json(tmp_path):
     assert summary["apogee_m"] > 0
     html = (out / "report.html").read_text()
     assert f"{summary['apogee_m']:.6g}" in html  # the summary table's apogee
+
+
+@pytest.mark.parametrize("width", [1200, 800])
+def test_a_campaign_with_failures_and_range_areas_shows_them(browser, tmp_path, width):
+    """Issue 24: the report's failure modes and range containment tables are dispersion.json's,
+    and fit the window (no table wider than its box)."""
+    pytest.importorskip("numba")
+    from tests.integration.test_containment import frame_ring, geojson_polygon
+
+    raw = spaceport_raw()
+    raw["dispersion"] = {**DISPERSION, "initial_conditions.rail_inclination_deg": {"uniform": [1.0, 8.0]}}
+    square = frame_ring([(-20e3, -20e3), (20e3, -20e3), (20e3, 20e3), (-20e3, 20e3)])
+    raw["range"] = {"boundary": str(geojson_polygon(tmp_path / "field.geojson", [square]))}
+    raw["failures"] = {"recovery.main": 0.3}
+    out = tmp_path / "campaign"
+    result = runner.invoke(app, ["montecarlo", str(write_config(tmp_path, raw)), "-n", "60", "-o", str(out), "--report",
+                                 "-q", "--workers", "1", "--solver", "compiled"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    statistics = json.loads((out / "dispersion.json").read_text())
+    page = Page(browser, out / "report.html")
+    _loads_cleanly(page)
+    page.page.set_viewport_size({"width": width, "height": 900})
+    modes = page.rows("#failure-modes")
+    entry = statistics["failure_modes"]["modes"]["recovery.main"]
+    assert modes == [["recovery.main", "0.3", str(entry["samples"]), f"{entry['share']:.2%}"]]
+    rows = page.rows("#containment")
+    figure = statistics["containment"]["bodies"]["vehicle"]["outside_boundary"]
+    assert rows[0][:3] == ["vehicle", "outside the boundary", f"{figure['count']} of {figure['n']}"]
+    assert len(page.rows("#against-range")) == min(100, statistics["containment"]["samples_total"]) > 0
+    overflow = page.page.evaluate(
+        "() => Array.from(document.querySelectorAll('table'), t => [t.id, t.scrollWidth - t.parentElement.clientWidth])"
+    )
+    assert [entry for entry in overflow if entry[1] > 0] == []
+    page.page.screenshot(path=str(tmp_path / "range-report.png"), full_page=True)
+    page.page.close()

@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rtraj_cli.errors import FlightError, InputError
+from rtraj_cli.flight.characteristics import FlightResults
 from rtraj_cli.flight.simulate import simulate
 from rtraj_cli.physics.weather import PROFILE, WindParameters, wind_at
 from rtraj_cli.vehicle.model import FlightModel, initial_position, rail_axis
@@ -111,6 +112,11 @@ class AimFlights:
 
     def fly(self, setting: RailSetting, wind: WindParameters | None = None) -> dict:
         """Return the summary of the flight at a rail setting in a wind (None: the configured one)."""
+        return self.results(setting, wind).summary
+
+    def results(self, setting: RailSetting, wind: WindParameters | None = None) -> FlightResults:
+        """Return the results (summary and events, no trajectory) of the flight at a rail
+        setting in a wind (None: the configured one)."""
         inclination, azimuth = math.radians(setting.inclination_deg), math.radians(setting.azimuth_deg)
         weather = self.model.weather
         if wind is not None:
@@ -123,7 +129,7 @@ class AimFlights:
             initial_position=initial_position(self.mass_center_height, self.rail_offset, inclination, azimuth),
         )
         self.count += 1
-        return simulate(model, self.solver, trajectory=False).summary
+        return simulate(model, self.solver, trajectory=False)
 
     def landing(self, setting: RailSetting, wind: WindParameters | None = None) -> np.ndarray:
         """Return the body's landing point (x, y) [m] in the frame."""

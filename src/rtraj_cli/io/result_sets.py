@@ -129,6 +129,7 @@ CONFIG_FILE = "resolved_config.toml"
 # (it may be the configuration a user flies, so it is no entry of RUN_SET)
 LEGACY_CONFIG_FILE = "config.toml"
 REPORT_FILE = "report.html"  # rtraj report's (run --report, montecarlo --report)
+HAZARD_FILE = "hazard.json"  # rtraj hazard -o DIR's, shown by the report of DIR
 # rtraj montecarlo's (rtraj_cli.campaign.store, rtraj_cli.campaign.run)
 SAMPLES_FILE = "samples.parquet"
 DISPERSION_FILE = "dispersion.json"
@@ -151,6 +152,16 @@ def _version_in(path: Path, key: str) -> bool:
     except (OSError, ValueError, RecursionError):  # UnicodeDecodeError is a ValueError
         return False
     return isinstance(content, dict) and isinstance(content.get(key), str)
+
+
+def is_hazard_file(path: Path) -> bool:
+    """Return whether ``path`` is a hazard.json that `rtraj hazard` wrote (its "kind" and "version")."""
+    try:
+        if not _version_in(path, "version"):
+            return False
+        return json.loads(path.read_bytes()).get("kind") == "rtraj hazard"
+    except (OSError, ValueError, RecursionError):
+        return False
 
 
 def is_flight_set(directory: Path) -> bool:

@@ -220,6 +220,55 @@ def campaign_context(directory: Path) -> dict:
         "inputs": inputs,
         "failures": [[str(f["sample"]), str(f["status"]), str(f["error"])] for f in statistics.get("failures") or []],
         "figures": figures,
+        **range_context(statistics),
+    }  # fmt: skip
+
+
+RANGE_LISTED = 100  # the samples against the range the report lists (dispersion.json has them all)
+
+
+def range_context(statistics: dict) -> dict:
+    """Return the report's failure modes and range containment rows (empty where the campaign has none)."""
+    modes = statistics.get("failure_modes") or {}
+    failure_modes = [[mode, f"{e['probability']:g}", str(e["samples"]), f"{e['share']:.2%}"]
+                     for mode, e in (modes.get("modes") or {}).items()]  # fmt: skip
+    section = statistics.get("containment") or {}
+    containment = []
+    for body, entry in (section.get("bodies") or {}).items():
+        figures = ([("outside the boundary", entry["outside_boundary"])] if "outside_boundary" in entry else [])
+        figures += [(f"in keep-out {zone}", figure) for zone, figure in entry["keep_out"].items()]
+        for where, f in figures:
+            low, high = f["interval"]
+            containment.append([body, where, f"{f['count']} of {f['n']}", _fmt(f["probability"]), f"{low:.3g} - {high:.3g}"])
+    against = [[str(p["sample"]), p["body"], p["where"], f"{p['latitude_deg']:.6f}, {p['longitude_deg']:.6f}"]
+               for p in (section.get("samples") or [])[:RANGE_LISTED]]  # fmt: skip
+    return {"failure_modes": failure_modes, "nominal_samples": (modes.get("nominal") or {}).get("samples"),
+            "containment": containment, "against": against, "against_total": section.get("samples_total", 0)}  # fmt: skip
+
+
+def hazard_context(directory: Path) -> dict | None:
+    """Return the Hazard section's values from DIR/hazard.json (`rtraj hazard -o DIR`), None without one."""
+    from rtraj_cli.io.result_sets import HAZARD_FILE
+    from rtraj_cli.io.results import read_json
+    from rtraj_cli.present.hazard_tables import body_rows, body_title, finding_rows
+
+    path = directory / HAZARD_FILE
+    if not path.exists():
+        return None
+    data = read_json(path, dict)
+    try:
+        bodies = [{"title": body_title(body), "rows": body_rows(body, data["calm_wind"])} for body in data["bodies"]]
+        findings = finding_rows(data)
+    except (KeyError, TypeError, ValueError) as error:
+        raise InputError(f"{path}: not a hazard.json of rtraj hazard ({error.__class__.__name__}: {error})") from None
+    setting = data.get("configured") or {}
+    return {
+        "bodies": bodies, "findings": findings, "notes": [str(note) for note in data.get("notes") or []],
+        "warnings": [str(line) for line in data.get("warnings") or []],
+        "wind_column": "calm air (no wind configured)" if data["calm_wind"] else "configured wind behind it",
+        "setting": f"azimuth {_fmt(setting.get('rail_azimuth_deg'))} deg (heading {_fmt(setting.get('rail_heading_deg'))} "
+                   f"deg), inclination searched from 0 to {_fmt(data.get('search_limit_deg'), 4)} deg",
+        "source": " ".join([str(data.get("config", "")), *(f"--set {item}" for item in data.get("overrides") or [])]),
     }  # fmt: skip
 
 
@@ -238,4 +287,5 @@ def report_html(directory: str | Path) -> str:
         trim_blocks=True,
         lstrip_blocks=True,
     )
+    context["hazard"] = hazard_context(directory)
     return environment.get_template(TEMPLATE).render(version=__version__, source=directory.name, **context)
