@@ -16,7 +16,6 @@ import math
 import subprocess
 import sys
 import time
-import tomllib
 
 import pyarrow.parquet as pq
 import pytest
@@ -140,19 +139,10 @@ def test_a_probability_of_zero_changes_not_a_byte(tmp_path):
     zero = _campaign(tmp_path, dict.fromkeys(MODES[:4], 0.0), "zero.toml")
     run_campaign(without, tmp_path / "without", 300, workers=1)
     run_campaign(zero, tmp_path / "zero", 300, workers=1)
-    assert (tmp_path / "zero" / "dispersion.json").read_bytes() == (tmp_path / "without" / "dispersion.json").read_bytes()
-    # samples.parquet: the same table, column by column and byte for byte in its pages; its
-    # metadata holds the campaign's configuration, which has the [failures] table
-    zero_file, without_file = pq.ParquetFile(tmp_path / "zero" / "samples.parquet"), pq.ParquetFile(tmp_path / "without" / "samples.parquet")
-    assert zero_file.read().equals(without_file.read())
-    assert zero_file.schema_arrow.remove_metadata() == without_file.schema_arrow.remove_metadata()
-    zero_meta, without_meta = zero_file.schema_arrow.metadata, without_file.schema_arrow.metadata
-    assert zero_meta.keys() == without_meta.keys()
-    for key in zero_meta.keys() - {b"config", b"campaign"}:
-        assert zero_meta[key] == without_meta[key], key
-    zero_config = tomllib.loads(zero_meta[b"config"].decode())
-    assert zero_config.pop("failures") == dict.fromkeys(MODES[:4], 0.0)
-    assert zero_config == tomllib.loads(without_meta[b"config"].decode())
+    # modes of probability 0 are no part of the campaign: its configuration (in the file's
+    # metadata, what --resume checks) is the one without them
+    for name in ("samples.parquet", "dispersion.json"):
+        assert (tmp_path / "zero" / name).read_bytes() == (tmp_path / "without" / name).read_bytes(), name
 
 
 def test_the_draws_are_the_samples_own_and_each_group_flies_on_the_batch_path(tmp_path):

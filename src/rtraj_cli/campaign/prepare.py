@@ -33,8 +33,9 @@ def prepare_campaign(
         config, config_path = config_path, "the configuration"
     else:
         config = load_config(config_path)
-    failures = dict(config.failures)
-    if failures:  # the campaign's own flight flies none: each sample draws its modes
+    # modes of probability 0 are drawn by no sample: the campaign is the one without them
+    failures = {mode: float(p) for mode, p in config.failures.items() if p > 0}
+    if config.failures:  # the campaign's own flight flies none: each sample draws its modes
         config = config.model_copy(update={"failures": {}})
     model = load_model(config)
     range_areas(config)  # its files read and checked before any flight (exit 2)

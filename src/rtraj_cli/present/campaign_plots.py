@@ -70,7 +70,7 @@ def landing_figure(samples: pa.Table, statistics: dict) -> Figure:
         reach += [abs(v) for v in (*x, *y)]
         reach += [e["semi_major_m"] + max(map(abs, e["centre_m"])) for e in found.get("ellipses") or []]
     factor, unit = _scale(max(reach))
-    figure = Figure(figsize=(6.4, 6.0), layout="constrained")
+    figure = Figure(figsize=(8.6, 6.0), layout="constrained")
     axes = figure.add_subplot()
     for index, (label, x, y, found) in enumerate(groups):
         points, marker = POINT_COLOURS[index % len(POINT_COLOURS)], POINT_MARKERS[index % len(POINT_MARKERS)]
@@ -106,7 +106,7 @@ def landing_figure(samples: pa.Table, statistics: dict) -> Figure:
     flights = len(groups[0][1])
     what = "Landing points" if len(groups) == 1 else "Landing and impact points"
     axes.set_title(f"{what} of {flights} flights (seed {statistics['seed']})")
-    axes.legend(loc="best", fontsize=8)
+    axes.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0.0)  # beside: the points fill the axes
     left, right = axes.get_xlim()
     length = _nice_length(right - left)
     label = f"{length:g} {unit}"
