@@ -271,3 +271,18 @@ def test_the_exports_and_the_landing_plot_show_the_areas(campaign_points, tmp_pa
         return int((np.abs(image[..., :3] * 255 - [214, 40, 40]).max(axis=-1) < 12).sum())
 
     assert keep_out_red(with_areas) > 200 and keep_out_red(without) < 20
+
+
+def test_the_shipped_worked_example_flies_with_its_areas_and_failures(tmp_path):
+    """configs/spaceport_range.toml (docs/range-safety.md's example): its KML keep-out and
+    GeoJSON boundary read, its failures drawn, the containment reported."""
+    from tests.conftest import CONFIGS
+
+    result = invoke("montecarlo", CONFIGS / "spaceport_range.toml", "-n", 200, "--solver", "compiled", "--workers", 1,
+                    "-q", "-o", tmp_path / "mc")  # fmt: skip
+    assert result.exit_code == 0, result.output
+    stats = json.loads((tmp_path / "mc" / "dispersion.json").read_text())
+    assert [o["name"] for o in stats["containment"]["outlines"]] == ["example_recovery_area", "example_highway"]
+    assert set(stats["failure_modes"]["modes"]) == {"recovery.drogue", "recovery.main", "stage2.ignition",
+                                                     "staging.separation"}  # fmt: skip
+    assert stats["containment"]["bodies"]["vehicle"]["outside_boundary"]["n"] == 200
