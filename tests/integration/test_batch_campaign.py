@@ -443,7 +443,13 @@ def test_a_batch_campaign_killed_and_resumed_gives_the_files_of_one_run(tmp_path
     (and of the per-sample path: the other tests)."""
     raw = config_raw("spaceport.toml")
     config = write_config(tmp_path, dict(raw, dispersion=dispersion_for(raw)), "campaign.toml")
-    n = 4000  # eight chunks of 500: a part file every quarter of a second or so
+    kill_resume_and_compare(config, tmp_path)
+
+
+def kill_resume_and_compare(config, tmp_path, n: int = 4000) -> None:
+    """Fly a campaign whole on two workers; fly it again on one, kill -9 it after two part files,
+    --resume it on two; assert samples.parquet and dispersion.json byte for byte the whole run's.
+    n = 4000: eight chunks of 500, a part file every quarter of a second or so."""
     subprocess.run(_montecarlo(config, tmp_path / "whole", n, 2), check=True, timeout=300)
     out = tmp_path / "killed"
     process = subprocess.Popen(_montecarlo(config, out, n, 1), stdout=subprocess.PIPE, stderr=subprocess.PIPE)

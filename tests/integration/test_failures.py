@@ -13,9 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
-import time
 
 import pyarrow.parquet as pq
 import pytest
@@ -27,7 +24,12 @@ from rtraj_cli.campaign.run import run_campaign
 from rtraj_cli.campaign.samples import per_sample_chunk
 from rtraj_cli.vehicle.failures import draw_failures
 from tests.conftest import SPACEPORT, invoke, spaceport_raw, write_config
-from tests.integration.test_batch_campaign import assert_same_rows, config_raw, dispersion_for
+from tests.integration.test_batch_campaign import (
+    assert_same_rows,
+    config_raw,
+    dispersion_for,
+    kill_resume_and_compare,
+)
 
 pytest.importorskip("numba")
 
@@ -198,26 +200,7 @@ def test_the_statistics_of_the_nominal_samples_and_of_all(tmp_path):
 def test_a_campaign_with_failures_killed_and_resumed_on_two_workers_gives_one_runs_files(tmp_path):
     raw = config_raw("spaceport.toml")
     raw = dict(raw, dispersion=dispersion_for(raw), failures={"recovery.main": 0.1, "stage2.ignition": 0.05})
-    config = write_config(tmp_path, raw, "campaign.toml")
-    n = 4000
-
-    def command(out, workers, *extra):
-        return [sys.executable, "-m", "rtraj_cli", "montecarlo", str(config), "-n", str(n), "--seed", "3",
-                "--workers", str(workers), "-o", str(out), "-q", "--solver", "compiled", *extra]  # fmt: skip
-
-    subprocess.run(command(tmp_path / "whole", 1), check=True, timeout=300)
-    out = tmp_path / "killed"
-    process = subprocess.Popen(command(out, 1), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 120
-    while len(list((out / ".parts").glob("part-*.parquet"))) < 2:
-        assert process.poll() is None and time.monotonic() < deadline, process.communicate()
-        time.sleep(0.01)
-    process.kill()
-    process.communicate(timeout=60)
-    resumed = subprocess.run(command(out, 2, "--resume"), capture_output=True, text=True, timeout=300)
-    assert resumed.returncode == 0, resumed.stderr
-    for name in ("samples.parquet", "dispersion.json"):
-        assert (out / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+    kill_resume_and_compare(write_config(tmp_path, raw, "campaign.toml"), tmp_path)
 
 
 @pytest.mark.parametrize(

@@ -17,7 +17,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from rtraj_cli.cli.console import reports_errors, say, warn
+from rtraj_cli.cli.console import reports_errors, say, warm_up_kernel, warn
 from rtraj_cli.errors import InputError
 
 TARGET_HELP = "Aim at this point on the map, LAT,LON [deg, north and east positive] (needs launch_site.longitude_deg)."
@@ -120,15 +120,7 @@ def aim(
         raise InputError(f"--body {body}: {config} flies the vehicle (0) and {what}")
     model = load_model(cfg)
     if solver == "compiled":
-        import contextlib
-
-        from rtraj_cli.errors import FlightError
-        from rtraj_cli.flight.kernel import ensure_compiled
-        from rtraj_cli.flight.simulate import simulate
-
-        ensure_compiled()
-        with contextlib.suppress(FlightError):  # numba loads its cache (or compiles): not the aim's time
-            simulate(model, "compiled", trajectory=False)
+        warm_up_kernel(model)
     started = time.perf_counter()
     result = aim_at(cfg, model, solver, body, point, bounds, str(config))
     seconds = time.perf_counter() - started

@@ -166,3 +166,15 @@ def say(message: str) -> None:
 def warn(message: str) -> None:
     """Print one warning line on stderr."""
     stderr.print(f"rtraj: warning: {message}", markup=False, highlight=False, soft_wrap=True)
+
+
+def warm_up_kernel(model) -> None:
+    """Compile the flight kernel (or load numba's cache) by flying `model` once, before a
+    command's clock starts: its figures then time the work, not the loading (aim, hazard, window)."""
+    from rtraj_cli.errors import FlightError
+    from rtraj_cli.flight.kernel import ensure_compiled
+    from rtraj_cli.flight.simulate import simulate
+
+    ensure_compiled()
+    with contextlib.suppress(FlightError):  # the flight's failure is the command's business
+        simulate(model, "compiled", trajectory=False)

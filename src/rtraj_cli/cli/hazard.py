@@ -15,7 +15,7 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from rtraj_cli.cli.console import reports_errors, say, warn
+from rtraj_cli.cli.console import reports_errors, say, warm_up_kernel, warn
 from rtraj_cli.errors import InputError
 
 BODY_HELP = "Give the figures of this body only: 0 the vehicle, K spent stage K [default: every body]."
@@ -85,15 +85,7 @@ def hazard(
     bodies = _check_body(body, cfg, config)
     model = load_model(cfg)
     if engine == "compiled":
-        import contextlib
-
-        from rtraj_cli.errors import FlightError
-        from rtraj_cli.flight.kernel import ensure_compiled
-        from rtraj_cli.flight.simulate import simulate
-
-        ensure_compiled()
-        with contextlib.suppress(FlightError):  # numba loads its cache (or compiles): not the search's time
-            simulate(model, "compiled", trajectory=False)
+        warm_up_kernel(model)
     started = time.perf_counter()
     result = hazard_of(cfg, model, engine, bodies, str(config))
     seconds = time.perf_counter() - started

@@ -18,7 +18,7 @@ from typing import Annotated
 import typer
 
 from rtraj_cli.cli.aim import TARGET_HELP, TARGET_XY_HELP, target_point
-from rtraj_cli.cli.console import reports_errors, say, stderr, warn
+from rtraj_cli.cli.console import reports_errors, say, stderr, warm_up_kernel, warn
 from rtraj_cli.errors import FlightError, InputError
 
 FROM_HELP = "The window's first hour, UTC, as [wind] time takes it: 2020-02-22T10:00Z."
@@ -148,13 +148,9 @@ def _campaign_solver(solver: str) -> str:
 
 def _warm_up(cfg) -> None:
     """Compile the kernel (or load its cache) before the clock starts, as `rtraj run` and `rtraj aim` do."""
-    from rtraj_cli.flight.kernel import ensure_compiled
-    from rtraj_cli.flight.simulate import simulate
     from rtraj_cli.io.model_inputs import load_model
 
-    ensure_compiled()
-    with contextlib.suppress(FlightError):
-        simulate(load_model(cfg), "compiled", trajectory=False)
+    warm_up_kernel(load_model(cfg))
 
 
 def _fly_window(config: Path, settings: list[str], cfg, hours, options, samples, seed, path, scratch: Path) -> dict:
