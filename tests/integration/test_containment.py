@@ -198,6 +198,8 @@ def test_run_says_where_each_body_lands_and_the_ceiling(tmp_path):
         ("not a polygon", "neither GeoJSON nor KML"),
         ({"type": "Polygon", "coordinates": [[[-107, 32], [-106, 33], [-107, 33], [-106, 32], [-107, 32]]]},
          "not a valid polygon (Self-intersection"),
+        ({"type": "Polygon", "coordinates": [[[73, -33], [74, -33], [74, -32], [73, -32], [73, -33]]]},
+         "from the pad; the flight's frame (the plane tangent to the Earth at the site) holds areas within 2000 km"),
     ],
 )
 def test_a_file_that_is_not_a_polygon_is_one_line_and_exit_2(tmp_path, content, words):

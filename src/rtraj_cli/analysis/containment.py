@@ -31,6 +31,9 @@ from rtraj_cli.vehicle.geography import SiteFrame, to_frame, to_geodetic
 SEGMENT_DEG = 0.005  # [deg] the longest edge piece placed in the frame (about 500 m)
 CONFIDENCE = 0.95
 MAX_LISTED = 10_000  # the samples dispersion.json lists by name, at most
+# [m] the farthest a polygon's vertex may lie from the pad: beyond, the tangent plane departs
+# from the ground by more than 300 km (d^2 / 2R), and the flight's flat frame means nothing there
+MAX_AREA_REACH_M = 2_000e3
 
 
 @dataclass(frozen=True)
@@ -116,7 +119,15 @@ def _placed(polygon: AreaPolygon, key: str, path: str, site: SiteFrame):
         x, y, _ = to_frame(site, coordinates[:, 1], coordinates[:, 0], np.full(len(coordinates), site.elevation_m))
         return np.column_stack([x, y])
 
-    return shapely.transform(shape, placed)
+    placed_shape = shapely.transform(shape, placed)
+    reach = np.abs(shapely.get_coordinates(placed_shape)).max(initial=0.0)
+    if not np.isfinite(reach) or reach > MAX_AREA_REACH_M:
+        far = f"{reach / 1000:.0f} km" if reach < 2.1e7 else "beyond the Earth's far side (a polygon round the globe?)"
+        raise InputError(
+            f"{key} {path}: the polygon reaches {far} from the pad; the flight's frame (the plane "
+            f"tangent to the Earth at the site) holds areas within {MAX_AREA_REACH_M / 1000:.0f} km of it: clip the area"
+        )
+    return placed_shape
 
 
 def outside(area: Area, x: np.ndarray, y: np.ndarray) -> np.ndarray:
