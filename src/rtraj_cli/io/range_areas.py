@@ -36,7 +36,10 @@ class AreaPolygon:
 
 def read_area(path: str, key: str) -> list[AreaPolygon]:
     """Return the polygons of a GeoJSON or KML file; raise InputError naming `key` and the file."""
-    data = read_bytes(path, "range area file", AREA_FILE_LIMIT)
+    try:
+        data = read_bytes(path, "range area file", AREA_FILE_LIMIT)
+    except InputError as error:
+        raise InputError(f"{key}: {error}") from None
     where = f"{key} {path}"
     if data[:2] == b"PK":
         raise InputError(f"{where}: a zip archive (KMZ?); unzip it and give its .kml file, or give {ALLOWED}")
