@@ -24,6 +24,10 @@ Formats (the ``--format`` names), each with where its layout comes from:
   solution ``t x y z vx vy vz e0 e1 e2 e3 w1 w2 w3`` under an 11-name header that leaves the
   velocities out; the reader recognises that layout by its 14 fields and reads it as such.
 - ``rtraj``: another ``rtraj run`` result directory.
+- a flight log's format (those of ``rtraj log --format``, rtraj_cli.io.flight_logs): the log of
+  an altimeter, compared with the flight by rtraj_cli.analysis.compare_log.
+  `reference_format` tells a log from a solution: ``auto`` tries the exports' headers first
+  and the log readers' signatures only on a file that is no simulation export.
 
 Each format's reader is a module of its own: ``reference_rasaero``, ``reference_openrocket``,
 ``reference_rocketpy`` and ``reference_rtraj``. The scalar events a file does not state are
@@ -101,6 +105,38 @@ def detect_format(text: str, source: str = "<string>") -> str:
         f"{source}: cannot tell the format from its header ('{first[:60]}'); give "
         "--format rasaero, openrocket, rocketpy or rtraj"
     )
+
+
+def reference_format(path: str | Path, format: str = "auto") -> tuple[str, str]:
+    """Return ("solution" or "log", the format's name) of a REFERENCE, or raise InputError.
+
+    format : one of FORMATS or a flight log's format name; ``auto`` takes a directory as
+    rtraj results, a file a simulation export recognises by its header as that export, and
+    otherwise a file a log reader recognises by its signature as that log.
+    """
+    from rtraj_cli.io.flight_logs import DETECT_CHARACTERS, formats
+
+    logs = formats()
+    if format in logs:
+        return "log", format
+    if format not in FORMATS:
+        raise InputError(f"--format {format!r}: allowed: {', '.join(FORMATS)}, or a flight log's: {', '.join(logs)}")
+    path = Path(path)
+    if format != "auto":
+        return "solution", format
+    if path.is_dir():
+        return "solution", "rtraj"
+    text = read_text(path, "reference file")
+    if not text.strip():
+        raise InputError(f"{path}: empty file")
+    try:
+        return "solution", detect_format(text, str(path))
+    except InputError as no_export:
+        head = text[:DETECT_CHARACTERS]
+        found = next((name for name, log in logs.items() if log.detect(path.name, head)), None)
+        if found is None:
+            raise InputError(f"{no_export}, or a flight log's: {', '.join(logs)}") from None
+        return "log", found
 
 
 _PARSERS = {"rasaero": parse_rasaero, "openrocket": parse_openrocket, "rocketpy": parse_rocketpy}

@@ -30,6 +30,7 @@ READER_MODULES = (
     "cats_vega",  # CATS Vega: its exported CSVs
     "rrc3",  # Missile Works RRC3 (mDACS): time, altitude, pressure, velocity, temperature, events
     "stratologger",  # PerfectFlite StratoLogger / StratoLoggerCF: text and CSV exports
+    "epfl",  # the EPFL Rocket Team's filtered export (Bella Lui): time aprox (s), z (m), v (m/s)
     "plain_csv",  # a CSV with units in its header (time_s, altitude_ft, ...)
 )
 # the first characters a signature is detected on
