@@ -57,6 +57,7 @@ COMMANDS = {
     "export": "rtraj_cli.cli.export",
     "report": "rtraj_cli.cli.report",
     "log": "rtraj_cli.cli.log",
+    "fit": "rtraj_cli.cli.fit",
 }
 # the settings of the rtraj app, which typer passes on to the commands it makes
 _TYPER_SETTINGS = {"add_completion": False, "rich_markup_mode": None}  # markup: see `app` below
