@@ -73,7 +73,8 @@ def test_the_launch_hour_at_the_pad(bella_lui):
     # sorted by altitude, the pressures fall from 1000 to 600 hPa
     assert profile.pressure[0] == 100000.0 and profile.pressure[-1] == 60000.0
     assert np.all(np.diff(profile.pressure) < 0)
-    assert profile.description == "ERA5 2020-02-22 13:00 UTC at 47.2135 N 9.0033 E, 14 pressure levels"
+    assert profile.description == ("ERA5 2020-02-22 13:00 UTC at 47.2135 N 9.0033 E (grid points at latitude 47 "
+                                   "and 47.25 deg, longitude 9 and 9.25 deg), 14 pressure levels")
     assert profile.source == str(ERA5)
 
 
@@ -144,7 +145,7 @@ def test_files_that_are_not_netcdf(tmp_path):
     assert "not a NetCDF file; expected an ERA5 pressure-level NetCDF file" in _error(text)
     grib = tmp_path / "weather.grib"
     grib.write_bytes(b"GRIB\x00\x00\x00\x02" + bytes(100))
-    assert "is GRIB, not NetCDF" in _error(grib)
+    assert "cannot read the GRIB file, corrupted or truncated" in _error(grib)
     broken = tmp_path / "broken.nc"
     broken.write_bytes(b"CDF\x01" + b"\xff" * 20)
     assert "cannot read the NetCDF 3 file" in _error(broken)

@@ -50,7 +50,7 @@ def read_weather(config: Config, source: str = "configuration") -> WeatherProfil
         if site.longitude_deg is None:
             raise InputError(f"{source}: [wind] model 'reanalysis' needs launch_site.longitude_deg to find the site in {wind.file}")
         return read_once(weather_files.read_reanalysis, wind.file, parse_utc(wind.time), site.latitude_deg,
-                         site.longitude_deg)  # fmt: skip
+                         site.longitude_deg, wind.member)  # fmt: skip
     return None
 
 

@@ -8,7 +8,8 @@ temperature and pressure, against geometric altitude above mean sea level, in SI
 - :func:`read_sounding` (:mod:`rtraj_cli.io.weather_sounding`): a University of Wyoming
   "Text: List" radiosonde sounding, the saved HTML page or the text copied from it.
 - :func:`read_reanalysis` (:mod:`rtraj_cli.io.weather_reanalysis`): an ECMWF ERA5
-  pressure-level NetCDF file (NetCDF 3 with scipy, NetCDF 4 with the optional h5py).
+  pressure-level NetCDF file (NetCDF 3 with scipy, NetCDF 4 with the optional h5py), or a
+  GRIB 1/2 file of pressure-level fields (:mod:`rtraj_cli.io.weather_grib`, the optional ecCodes).
 
 Every problem with a file raises :class:`~rtraj_cli.errors.InputError` with one line that names
 the file, the line or variable, and what is allowed.

@@ -1,17 +1,22 @@
 """The reader of ECMWF ERA5 pressure-level NetCDF files, as the Copernicus CDS delivers them.
 
-Two layouts are read:
+Three layouts are read:
 
 - the classic one (NetCDF 3, ``grib_to_netcdf``): dimensions ``time`` (``hours since
   1900-01-01 00:00:00.0``), ``level`` (millibars), ``latitude``, ``longitude``; variables
   ``z`` (geopotential [m^2/s^2]), ``t`` [K], ``u``, ``v`` [m/s] packed as int16 with
   ``scale_factor``, ``add_offset`` and ``_FillValue``/``missing_value``;
 - the newer one (NetCDF 4, HDF5 inside): ``valid_time`` (``seconds since 1970-01-01``) and
-  ``pressure_level`` (hPa) instead of ``time`` and ``level``, variables packed or not.
+  ``pressure_level`` (hPa) instead of ``time`` and ``level``, variables packed or not;
+- cfgrib's conversion of a GRIB file (NetCDF 4): ``valid_time`` a coordinate on the
+  ``time`` dimension, ``isobaricInhPa`` (hPa), and for an ensemble a dimension ``number``
+  (the members), of which ``[wind] member`` picks one.
 
 The time units are read from the file, latitude may run either way, and longitude may be
 given from -180 or from 0 deg. NetCDF 3 is read with scipy.io, NetCDF 4 with h5py (the
-``weather`` extra), both imported only when a file of theirs is read.
+``weather`` extra), both imported only when a file of theirs is read. A GRIB file (by its
+signature, whatever its name) goes to :mod:`rtraj_cli.io.weather_grib`; both readers end in
+:mod:`rtraj_cli.io.reanalysis_site`, which makes the profile.
 """
 
 from __future__ import annotations
@@ -25,15 +30,18 @@ import numpy as np
 
 from rtraj_cli.errors import InputError
 from rtraj_cli.io import weather_checks as checks
+from rtraj_cli.io.reanalysis_site import (
+    HECTOPASCAL,
+    SiteColumns,
+    choose_member,
+    choose_time,
+    grid_words,
+    shown_member,
+    site_cells,
+    site_profile,
+)
 from rtraj_cli.io.textfiles import NETCDF_FILE_LIMIT, read_bytes
-from rtraj_cli.physics.gravity import earth_radius
 from rtraj_cli.vehicle.weather_profile import WeatherProfile
-
-STANDARD_GRAVITY = 9.80665
-"""Standard gravity g0 [m/s^2], by which ERA5's geopotential becomes geopotential height."""
-
-HECTOPASCAL = 100.0
-"""One hectopascal (millibar) [Pa]."""
 
 _DIMENSIONS = {
     "time": ("valid_time", "time"),
@@ -125,9 +133,13 @@ class _NetCDF4:
 _File = _NetCDF3 | _NetCDF4
 
 
-def _open(path: Path) -> _File:
-    """Return the file opened by the backend its signature calls for."""
-    magic = read_bytes(path, "reanalysis file", NETCDF_FILE_LIMIT, head=8)
+def _signature(path: Path) -> bytes:
+    """Return a file's first bytes, which tell its format (the file checked as a reanalysis file)."""
+    return read_bytes(path, "reanalysis file", NETCDF_FILE_LIMIT, head=8)
+
+
+def _open(path: Path, magic: bytes) -> _File:
+    """Return the NetCDF file opened by the backend its signature calls for."""
     if magic[:4] in (b"CDF\x01", b"CDF\x02"):
         opener, kind = _NetCDF3, "NetCDF 3"
     elif magic == b"\x89HDF\r\n\x1a\n":
@@ -140,10 +152,8 @@ def _open(path: Path) -> _File:
         opener, kind = (lambda p: _NetCDF4(p, h5py)), "NetCDF 4"
     elif magic[:4] == b"CDF\x05":
         raise InputError(f"{path}: is NetCDF 3 with 64-bit data (CDF-5), not read; {_EXPECTED}")
-    elif magic[:4] == b"GRIB":
-        raise InputError(f"{path}: is GRIB, not NetCDF; {_EXPECTED} (format NetCDF)")
     else:
-        raise InputError(f"{path}: not a NetCDF file; {_EXPECTED}")
+        raise InputError(f"{path}: not a NetCDF file; {_EXPECTED}, or a GRIB file")
     try:
         return opener(path)
     except Exception as exc:  # the libraries raise many types for a corrupt file
@@ -213,43 +223,29 @@ def _times(nc: _File, name: str, source: str) -> list[datetime]:
     return times
 
 
-def _bracket(grid: np.ndarray, x: float) -> tuple[int, int, float] | None:
-    """Return the indices i0, i1 of the grid points around x and the weight of i1, or None."""
-    order = np.argsort(grid)
-    ascending = grid[order]
-    if not ascending[0] <= x <= ascending[-1]:
-        return None
-    if ascending.size == 1:
-        return int(order[0]), int(order[0]), 0.0
-    k = min(int(np.searchsorted(ascending, x, side="right")) - 1, ascending.size - 2)
-    spacing = ascending[k + 1] - ascending[k]
-    weight = (x - ascending[k]) / spacing if spacing > 0.0 else 0.0
-    return int(order[k]), int(order[k + 1]), float(weight)
-
-
 def _column(
     nc: _File,
     name: str,
     dims: dict[str, str],
-    time_index: int,
+    picked: dict[str, int],
     cells: tuple[tuple[int, int, float], tuple[int, int, float]],
     source: str,
 ) -> np.ndarray:
     """Return a variable's values on the levels, interpolated bilinearly to the site.
 
-    cells : (i0, i1, weight of i1) in latitude, then the same in longitude.
+    dims : the level, latitude and longitude dimensions' names; picked : the index taken
+    of other dimensions (the time's, the members' 'number'); cells : (i0, i1, weight of
+    i1) in latitude, then the same in longitude.
     """
     var_dims = nc.dims(name)
-    if set(dims.values()) - set(var_dims):
-        raise InputError(
-            f"{source}: variable {name!r} has dimensions {var_dims}; expected "
-            f"({', '.join(dims.values())})"
-        )
+    expected = [*picked, dims["level"], dims["latitude"], dims["longitude"]]
+    if set(expected) - set(var_dims):
+        raise InputError(f"{source}: variable {name!r} has dimensions {var_dims}; expected ({', '.join(expected)})")
     (i0, i1, wi), (j0, j1, wj) = cells
     index: list[int | slice] = []
     for dim, size in zip(var_dims, nc.shape(name)):
-        if dim == dims["time"]:
-            index.append(time_index)
+        if dim in picked:
+            index.append(picked[dim])
         elif dim == dims["latitude"]:
             index.append(slice(min(i0, i1), max(i0, i1) + 1))
         elif dim == dims["longitude"]:
@@ -257,13 +253,13 @@ def _column(
         elif dim == dims["level"]:
             index.append(slice(None))
         elif size == 1:
-            index.append(0)  # e.g. a one-member 'number' or 'expver' dimension
+            index.append(0)  # e.g. a one-element 'expver' dimension
         else:
             # ERA5 mixed with ERA5T has 'expver' of 2, each hour in one of them: which one
             # holds the launch hour is the user's to settle, not a guess of the reader's
             raise InputError(
                 f"{source}: variable {name!r} has a dimension {dim!r} of {size}; expected "
-                f"only ({', '.join(dims.values())}); keep one {dim} in the download"
+                f"only ({', '.join(expected)}); keep one {dim} in the download"
             )
     block = _decoded(nc, name, tuple(index))
     kept = [d for d in var_dims if d in (dims["level"], dims["latitude"], dims["longitude"])]
@@ -287,12 +283,38 @@ def _check_units(nc: _File, name: str, source: str) -> None:
         )
 
 
+
+
+def _time_dimension(nc: _File, name: str, source: str) -> str | None:
+    """Return the dimension the time variable runs along (None for a scalar time).
+
+    It is the variable's own name for a coordinate variable (``time``, ``valid_time`` of the
+    CDS) and another for cfgrib's ``valid_time``, a coordinate on the ``time`` dimension.
+    """
+    own, shape = nc.dims(name), nc.shape(name)
+    if len(shape) > 1:
+        raise InputError(f"{source}: variable {name!r} has dimensions {own}; expected one time dimension")
+    return (own[0] if own else name) if shape else None
+
+
+def _members(nc: _File, source: str) -> tuple[str | None, list[int] | None]:
+    """Return the ensemble members' dimension (None if there is none) and the members, or
+    (None, None) for a file without members: a ``number`` dimension or scalar variable."""
+    dimension = "number" in nc.dims("z")
+    if "number" not in nc.names:
+        return ("number", list(range(nc.shape("z")[nc.dims("z").index("number")]))) if dimension else (None, None)
+    values = np.asarray(nc.read("number"), dtype=float).reshape(-1)
+    if not (np.isfinite(values).all() and np.all(values == np.round(values))):
+        raise InputError(f"{source}: variable 'number' (the ensemble members) must hold whole numbers")
+    return ("number" if dimension else None), [int(v) for v in values]
+
+
 def _profile(
-    nc: _File, source: str, time: datetime, latitude: float, longitude: float
-) -> tuple[datetime, np.ndarray, dict[str, np.ndarray]]:
-    """Return the time read, the levels' pressures [Pa] and the variables' columns at the site."""
+    nc: _File, source: str, time: datetime, latitude: float, longitude: float, member: int | None, winds: bool
+) -> SiteColumns:
+    """Return the columns of a NetCDF file at the site, at one time and member."""
     dims = {role: _find(nc, source, role) for role in _DIMENSIONS}
-    for name in ("z", "u", "v"):
+    for name in ("z", "u", "v") if winds else ("z",):
         if name not in nc.names:
             raise InputError(
                 f"{source}: no variable {name!r} (the file has "
@@ -302,35 +324,22 @@ def _profile(
     for name in names:
         _check_units(nc, name, source)
 
-    times = _times(nc, dims["time"], source)
     wanted = time.astimezone(UTC)
-    matches = [k for k, t in enumerate(times) if abs((t - wanted).total_seconds()) < 0.5]
-    if not matches:
-        raise InputError(
-            f"{source}: {wanted:%Y-%m-%d %H:%M} UTC is not in the file, whose {len(times)} "
-            f"times run from {min(times):%Y-%m-%d %H:%M} to {max(times):%Y-%m-%d %H:%M} UTC "
-            "(no interpolation in time: give one of its hours)"
-        )
+    at_time = choose_time(_times(nc, dims["time"], source), wanted, source)
+    member_dimension, members = _members(nc, source)
+    at_member = choose_member(members, member, source)
+    picked = {}
+    if (time_dimension := _time_dimension(nc, dims["time"], source)) is not None:
+        picked[time_dimension] = at_time
+    if member_dimension is not None:
+        picked[member_dimension] = at_member
 
     lat = np.asarray(nc.read(dims["latitude"]), dtype=float).reshape(-1)
     lon = np.asarray(nc.read(dims["longitude"]), dtype=float).reshape(-1)
     if not (np.isfinite(lat).all() and np.isfinite(lon).all()):
         raise InputError(f"{source}: {dims['latitude']!r} and {dims['longitude']!r} must hold finite numbers of degrees")
-    at_lat = _bracket(lat, latitude)
-    # the grid may count longitude from -180 or from 0 deg
-    at_lon = next(
-        (b for x in (longitude, longitude + 360.0, longitude - 360.0) if (b := _bracket(lon, x))),
-        None,
-    )
-    if at_lat is None or at_lon is None:
-        raise InputError(
-            f"{source}: the site at {latitude:g} deg latitude, {longitude:g} deg longitude is "
-            f"outside the grid, which spans latitude {lat.min():g} to {lat.max():g} deg and "
-            f"longitude {lon.min():g} to {lon.max():g} deg"
-        )
-
-    cells = (at_lat, at_lon)
-    columns = {n: _column(nc, n, dims, matches[0], cells, source) for n in names}
+    cells = site_cells(lat, lon, latitude, longitude, source)
+    columns = {n: _column(nc, n, dims, picked, cells, source) for n in names}
     level = np.asarray(nc.read(dims["level"]), dtype=float).reshape(-1)
     level_units = _attr_text(nc, dims["level"], "units", "hPa").strip().lower()
     if level_units not in _LEVEL_UNITS:
@@ -343,107 +352,61 @@ def _profile(
     if bad is not None:
         raise InputError(f"{source}: variable {dims['level']!r} holds {level[bad]:g} {level_units} at index {bad}: "
                          f"a pressure level {checks.pressure_problem(pressure[bad])}")  # fmt: skip
-    return wanted, pressure, columns
+    return SiteColumns("ERA5", wanted, shown_member(members, at_member, member), pressure, columns,
+                       grid_words(lat, lon, cells))
 
 
-def _altitudes(
-    source: str, latitude: float, pressure: np.ndarray, columns: dict[str, np.ndarray]
-) -> tuple[np.ndarray, np.ndarray]:
-    """Return the levels' altitudes [m] above mean sea level and their order by altitude, from
-    pressure [Pa] and columns (z [m^2/s^2], u, v [m/s], t [K]) of the complete levels at the site.
+def read_columns(
+    path: str | Path, time: datetime, latitude: float, longitude: float, member: int | None = None,
+    winds: bool = True,
+) -> SiteColumns:
+    """Return the columns at the site of a NetCDF or GRIB file (by its signature), one valid time.
 
-    Raises InputError naming the variable and level at a value out of the configuration's
-    bounds (:mod:`rtraj_cli.io.weather_checks`) or a level no higher than one of higher pressure.
+    winds : whether the file must hold u and v (False reads a file of the air only, z and t).
+    The arguments are :func:`read_reanalysis`'s.
     """
-    radius = earth_radius(math.radians(latitude))
-    height = columns["z"] / STANDARD_GRAVITY
-    with np.errstate(all="ignore"):  # a height at or beyond the radius is refused below
-        altitude = np.where(height < radius, radius * height / (radius - height), math.inf)
-    speed = np.hypot(columns["u"], columns["v"])
-    for k, level in enumerate(pressure / HECTOPASCAL):
-        at = f"the {level:g} hPa level at the site"
-        problems = [
-            (f"variable 'z' puts {at} at {altitude[k]:g} m, which", checks.altitude_problem(altitude[k])),
-            (f"variables 'u' and 'v' give a wind of {speed[k]:g} m/s at {at}; the wind speed",
-             checks.wind_speed_problem(speed[k])),
-        ]  # fmt: skip
-        if "t" in columns:
-            problems.append((f"variable 't' is {columns['t'][k]:g} K at {at}; the air temperature",
-                             checks.temperature_problem(columns["t"][k])))  # fmt: skip
-        for what, problem in problems:
-            if problem:
-                raise InputError(f"{source}: {what} {problem}")
-    order = np.argsort(altitude)
-    if np.any(np.diff(altitude[order]) <= 0.0):
-        raise InputError(f"{source}: two pressure levels at the same altitude at the site")
-    rise = checks.first_rise(pressure[order])
-    if rise is not None:
-        low, high = order[rise - 1], order[rise]
-        raise InputError(
-            f"{source}: variable 'z' puts the {pressure[high] / HECTOPASCAL:g} hPa level at the "
-            f"site at {altitude[high]:g} m, not above the {pressure[low] / HECTOPASCAL:g} hPa "
-            f"level at {altitude[low]:g} m; heights must rise as the pressure falls"
-        )
-    return altitude, order
+    if time.tzinfo is None or time.utcoffset() is None:
+        raise ValueError(f"time must be timezone-aware (UTC), got {time!r}")
+    path = Path(path)
+    magic = _signature(path)
+    if magic[:4] == b"GRIB":
+        from rtraj_cli.io.weather_grib import read_grib_columns
+
+        return read_grib_columns(path, time, latitude, longitude, member, winds)
+    nc = _open(path, magic)
+    try:
+        return _profile(nc, str(path), time, latitude, longitude, member, winds)
+    finally:
+        nc.close()
 
 
 def read_reanalysis(
-    path: str | Path, time: datetime, latitude: float, longitude: float
+    path: str | Path, time: datetime, latitude: float, longitude: float, member: int | None = None
 ) -> WeatherProfile:
-    """Return the wind, temperature and pressure above a site at one hour of an ERA5 file.
+    """Return the wind, temperature and pressure above a site at one time of a gridded file.
 
     Parameters
     ----------
     path : str or Path
         An ERA5 pressure-level NetCDF file (NetCDF 3, or NetCDF 4 with h5py installed) with
         geopotential ``z`` [m^2/s^2], wind ``u``, ``v`` [m/s] and optionally temperature
-        ``t`` [K] on (time, level, latitude, longitude).
+        ``t`` [K] on (time, level, latitude, longitude); or a GRIB 1 or 2 file of the same
+        fields on pressure levels (:mod:`rtraj_cli.io.weather_grib`, ecCodes installed).
     time : datetime
-        The hour to read, timezone-aware; it must be one of the file's times (no
+        The (valid) time to read, timezone-aware; it must be one of the file's times (no
         interpolation in time).
     latitude : float
         Geodetic latitude of the site, [deg]
     longitude : float
         Longitude of the site, east positive, [deg]
+    member : int or None
+        The ensemble member to read (``number``); needed when the file holds several,
+        refused when it holds none.
 
     The columns of the four grid points around the site are interpolated bilinearly in
-    latitude and longitude. The geopotential z becomes the geopotential height
-    H = z / g0 and then the geometric altitude above mean sea level h = R H / (R - H), with
-    R the Earth radius at the site's latitude (the inverse of
-    :func:`rtraj_cli.physics.gravity.geopotential_altitude`). Levels are sorted by altitude;
-    a level with a missing value at the site is left out (the description says so).
+    latitude and longitude; the geopotential becomes geometric altitude above mean sea
+    level (:func:`rtraj_cli.io.reanalysis_site.level_altitudes`). Levels are sorted by
+    altitude; a level with a missing value at the site is left out (the description says so).
     """
-    if time.tzinfo is None or time.utcoffset() is None:
-        raise ValueError(f"time must be timezone-aware (UTC), got {time!r}")
-    source = str(path)
-    nc = _open(Path(path))
-    try:
-        wanted, pressure, columns = _profile(nc, source, time, latitude, longitude)
-    finally:
-        nc.close()
-
-    complete = np.all([np.isfinite(c) for c in columns.values()], axis=0)
-    if not complete.any():
-        raise InputError(f"{source}: every level has missing values at the site at that time")
-    at_site = {name: column[complete] for name, column in columns.items()}
-    altitude, order = _altitudes(source, latitude, pressure[complete], at_site)
-    notes = []
-    if (~complete).any():
-        dropped = int((~complete).sum())
-        notes.append(f"{dropped} level{'s' * (dropped != 1)} with missing values left out")
-    if "t" not in columns:
-        notes.append("no temperature in the file")
-    description = (
-        f"ERA5 {wanted:%Y-%m-%d %H:%M} UTC at {abs(latitude):.4f} {'N' if latitude >= 0 else 'S'} "
-        f"{abs(longitude):.4f} {'E' if longitude >= 0 else 'W'}, {int(complete.sum())} pressure "
-        "levels" + "".join(f"; {note}" for note in notes)
-    )
-    return WeatherProfile(
-        source=source,
-        altitude=altitude[order],
-        wind_east=at_site["u"][order],
-        wind_north=at_site["v"][order],
-        temperature=at_site["t"][order] if "t" in at_site else None,
-        pressure=pressure[complete][order],
-        description=description,
-    )
+    columns = read_columns(path, time, latitude, longitude, member)
+    return site_profile(columns, str(path), latitude, longitude)

@@ -178,7 +178,7 @@ WIND_KEYS = {
     "power_law": ("speed_m_s", "from_deg", "reference_height_m", "exponent"),
     "table": ("file",),
     "sounding": ("file", "use_sounding_atmosphere"),
-    "reanalysis": ("file", "time"),
+    "reanalysis": ("file", "time", "member"),
 }
 
 
@@ -200,6 +200,10 @@ class Wind(Section):
     exponent: float | None = Field(None, ge=0, le=1)
     file: str | None = None
     time: str | None = None  # ISO 8601, UTC: "2020-02-22T13:00:00Z"
+    member: int | None = Field(
+        None, ge=0, description="the ensemble member of a reanalysis or forecast file (its 'number'): "
+        "needed when the file holds several members, refused when it holds none"
+    )
     use_sounding_atmosphere: bool | None = None
     scale: float = Field(1.0, ge=0, le=MAX_WIND_SCALE)
 
@@ -222,7 +226,8 @@ class Wind(Section):
         if self.model == "none":
             return self  # the other keys are ignored: --set wind.model=none switches a wind off
         used = WIND_KEYS[self.model]
-        for key in ("speed_m_s", "from_deg", "reference_height_m", "exponent", "file", "time", "use_sounding_atmosphere"):
+        for key in ("speed_m_s", "from_deg", "reference_height_m", "exponent", "file", "time", "member",
+                    "use_sounding_atmosphere"):
             if getattr(self, key) is not None and key not in used:
                 allowed = ", ".join(used) if used else "none"
                 raise ValueError(f"{key} is not used by model {self.model!r} (its keys: {allowed})")
