@@ -72,7 +72,9 @@ def wind_words(wind: dict) -> str:
     ...             "exponent": 0.14, "scale": 2.0})
     '4 m/s at 10 m from 90 deg, growing with height to the power 0.14, x 2'
     >>> wind_words({"model": "reanalysis", "file": "/data/era5.nc", "time": "2020-02-22T13:00:00Z"})
-    'ERA5 reanalysis era5.nc at 2020-02-22T13:00:00Z (its wind; its air where the file has it)'
+    'the reanalysis or forecast file era5.nc at 2020-02-22T13:00:00Z (its wind; its air where the file has it)'
+    >>> wind_words({"model": "reanalysis", "file": "gefs.grib2", "time": "2024-06-01T12:00:00Z", "member": 3})
+    'the reanalysis or forecast file gefs.grib2 at 2024-06-01T12:00:00Z, member 3 (its wind; its air where the file has it)'
     """
     model = wind.get("model", "none")
     scale = wind.get("scale", 1.0)
@@ -92,5 +94,7 @@ def wind_words(wind: dict) -> str:
         air = ", and its air" if wind.get("use_sounding_atmosphere", False) else ""
         return f"the sounding {file} (its wind{air}){times}"
     if model == "reanalysis":
-        return f"ERA5 reanalysis {file} at {wind.get('time')} (its wind; its air where the file has it){times}"
+        member = f", member {wind['member']}" if wind.get("member") is not None else ""
+        return (f"the reanalysis or forecast file {file} at {wind.get('time')}{member} (its wind; its air where "
+                f"the file has it){times}")  # fmt: skip
     return model
