@@ -204,7 +204,9 @@ def test_flatten_summary_keeps_every_scalar_of_summary_json():
     assert row["burnout_altitude_m_2"] == summary["burnout_altitude_m"][1]
     assert row["delta_v_m_s_staging_delay"] == summary["delta_v_m_s"]["staging_delay"]
     assert row["solver_steps"] == summary["solver"]["steps"]
-    assert all(row[name] is not None for name in RESULT_COLUMNS)
+    # every scalar is there; the terrain's height at impact only with a [launch_site] terrain
+    assert all(row[name] is not None for name in RESULT_COLUMNS if not name.endswith("_terrain_m"))
+    assert row["landing_terrain_m"] is None
     booster = summary["bodies"][0]
     assert all(row[f"stage1_{key}"] == booster[key] for key in BODY_COLUMNS)
 

@@ -21,6 +21,7 @@ from rtraj_cli.flight.compiled_engine import STATE_POINTS, CurveSet, new_output
 from rtraj_cli.flight.events import EventConstants
 from rtraj_cli.flight.record import new_record
 from rtraj_cli.physics.forces import PointState
+from rtraj_cli.physics.terrain import NO_TERRAIN
 from rtraj_cli.vehicle.pchip import Pchip
 
 numba = pytest.importorskip("numba", reason=kernel.NUMBA_MISSING)
@@ -83,7 +84,7 @@ def integrate():
     params = _Parameters(OMEGA, *RATES, kernel.curve_set([Pchip([0.0, 1.0], [0.0, 1.0])]))
 
     def run(t_end, rtol, atol, kinds=(), terminal=(), level=0.0, refine=4):
-        constants = EventConstants(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, level, 0.0)
+        constants = EventConstants(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, level, 0.0, 0.0, NO_TERRAIN)
         record = new_record(1)
         out = new_output(200000, rtol, atol, math.inf, refine)
         t, y, fired, status, watched, _ = segment(

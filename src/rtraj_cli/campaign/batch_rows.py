@@ -35,7 +35,13 @@ import numpy as np
 from rtraj_cli.campaign.schema import BODY_COLUMNS
 from rtraj_cli.flight.events import OK
 from rtraj_cli.flight.plan import Plan
-from rtraj_cli.flight.summary import air_top_warning, mach_range_warning, wind_top_warning
+from rtraj_cli.flight.summary import (
+    air_top_warning,
+    mach_range_warning,
+    terrain_height,
+    wind_top_warning,
+)
+from rtraj_cli.physics.terrain import inside
 
 # The columns flatten_summary adds after the summary's scalars.
 EXTRA_COLUMNS = ("solver_steps", "solver_nfev", "skipped_sequences", "warnings")
@@ -62,14 +68,13 @@ def summary_columns(
     each sample's segment end times and levels, which only the warnings of zero-length
     segments quote (those samples fall back).
 
-    The values are those of ``flatten_summary(summary, columns)`` for every column and
-    for solver_steps, solver_nfev, skipped_sequences and warnings, in that order; the
-    entries of a sample marked in fallback (n,) bool are meaningless: fly it again on the
-    per-sample path.
+    The values are those of ``flatten_summary(summary, columns)`` for every column and for solver_steps,
+    solver_nfev, skipped_sequences and warnings, in that order; the entries of a sample marked in
+    fallback (n,) bool are meaningless: fly it again on the per-sample path.
     """
     n = len(segments)
     _check_shapes(plan, events, segments, outcome, end_time, end_level)
-    fallback = _fallback(segments, outcome)
+    fallback = _fallback(segments, outcome) | _off_terrain(plan, events)
     if n == 0:
         return {name: [] for name in (*columns, *EXTRA_COLUMNS)}, fallback
     # From here every sample is taken to have flown every segment in full: the values of
@@ -108,7 +113,7 @@ def summary_columns(
             "impact_range_m": [math.hypot(x, y) for x, y in zip(impact_x, impact_y)],
             "impact_speed_m_s": at_event("v", line.stop - 1).tolist(),
         }
-        flat.update({f"{body.name}_{key}": entry[key] for key in BODY_COLUMNS})
+        flat.update({f"{body.name}_{key}": entry[key] for key in BODY_COLUMNS if key in entry})  # terrain: below
     top = top_segment(main)
     flat["apogee_m"] = segments["apogee"][rows, top].tolist()
     flat["apogee_time_s"] = segments["apogee_time"][rows, top].tolist()
@@ -136,7 +141,8 @@ def summary_columns(
     flat["landing_y_m"] = landing_y
     flat["landing_range_m"] = [math.hypot(x, y) for x, y in zip(landing_x, landing_y)]
     flat["flight_time_s"] = at_event("t", last).tolist()
-    values = {name: flat.pop(name, [None] * n) for name in columns}
+    values = {name: flat.pop(name, [None] * n) for name in columns}  # the terrain's heights None ...
+    values.update(_terrain_columns(plan, values))  # ... but with a terrain
     if flat:
         raise RuntimeError(f"summary entries without a samples.parquet column: {', '.join(flat)}")
     values["solver_steps"] = segments["steps"].sum(axis=1).tolist()
@@ -157,6 +163,26 @@ def _check_shapes(plan: Plan, events, segments, outcome, end_time, end_level) ->
         )
     if np.shape(end_time) != (n, count) or np.shape(end_level) != (n, count):
         raise ValueError(f"end_time and end_level must be ({n}, {count})")
+
+
+def _off_terrain(plan: Plan, events: np.ndarray) -> np.ndarray:
+    """Return which samples land a body off the terrain model (the per-sample path refuses them)."""
+    off = np.zeros(len(events), dtype=bool)
+    for line in plan.line_ranges if plan.terrain_source else ():
+        ends = events[:, line.stop]  # the end of the line's last segment: its touchdown
+        off |= [not inside(plan.inputs.terrain, x, y) for x, y in zip(ends["x"].tolist(), ends["y"].tolist())]
+    return off
+
+
+def _terrain_columns(plan: Plan, values: dict[str, list]) -> dict[str, list]:
+    """Return the terrain's heights [m] at the landing and the spent stages' impacts (none without one)."""
+    if not plan.terrain_source:
+        return {}
+    points = {"landing_terrain_m": ("landing_x_m", "landing_y_m")}
+    points.update({f"{body.name}_impact_terrain_m": (f"{body.name}_impact_x_m", f"{body.name}_impact_y_m")
+                   for body in plan.bodies})  # fmt: skip
+    return {name: [terrain_height(plan, x, y) for x, y in zip(values[xs], values[ys])]
+            for name, (xs, ys) in points.items()}  # fmt: skip
 
 
 def _fallback(segments: np.ndarray, outcome: np.ndarray) -> np.ndarray:

@@ -27,11 +27,11 @@ RESULT_COLUMNS = (
     "ideal_delta_v_m_s_stage1", "ideal_delta_v_m_s_stage2",
     "max_speed_m_s", "max_mach", "max_q_pa", "max_acceleration_m_s2",
     "drogue_descent_rate_m_s", "main_descent_rate_m_s",
-    "landing_x_m", "landing_y_m", "landing_range_m", "flight_time_s",
+    "landing_x_m", "landing_y_m", "landing_range_m", "landing_terrain_m", "flight_time_s",
 )  # fmt: skip
 # A spent stage's columns, each prefixed with its name: stage1_impact_x_m ...
 BODY_COLUMNS = ("separation_time_s", "apogee_m", "impact_time_s", "impact_x_m", "impact_y_m",
-                "impact_range_m", "impact_speed_m_s")  # fmt: skip
+                "impact_range_m", "impact_speed_m_s", "impact_terrain_m")  # fmt: skip
 # summary.json entries that are not per-flight scalars; the solver's step counts and the
 # warnings and skipped sequences are kept in columns of their own.
 # the attitude model's figures come from a flight's trajectory, which a campaign's batch path
@@ -57,7 +57,7 @@ def result_columns(plan) -> tuple[str, ...]:
     columns += [
         "max_speed_m_s", "max_mach", "max_q_pa", "max_acceleration_m_s2",
         "drogue_descent_rate_m_s", "main_descent_rate_m_s",
-        "landing_x_m", "landing_y_m", "landing_range_m", "flight_time_s",
+        "landing_x_m", "landing_y_m", "landing_range_m", "landing_terrain_m", "flight_time_s",
     ]  # fmt: skip
     for body in plan.bodies:
         columns += [f"{body.name}_{key}" for key in BODY_COLUMNS]
@@ -119,6 +119,10 @@ class ChunkResult:
     trajectories: list[tuple[int, dict[str, np.ndarray]]]
 
 
+# the columns of the [wind] file's drawn member (an integer) and hour (ISO 8601 text, UTC):
+# rtraj_cli.vehicle.weather_draws; every other dispersed key's column holds floats
+WEATHER_FIELDS = {"wind.member": pa.int64(), "wind.time": pa.string()}
+
 UNIQUE_COLUMNS = ("sample", "stochastic_seed")
 """The columns of samples.parquet whose values do not repeat (stored without a dictionary)."""
 
@@ -132,7 +136,7 @@ def samples_schema(paths: list[str], result_columns: tuple[str, ...] = RESULT_CO
         pa.field("stochastic_seed", pa.int64()),
         pa.field("failure", pa.string()),  # the failure modes flown, joined by "+"; "" for none
     ]
-    fields += [pa.field(path, pa.float64()) for path in paths]
+    fields += [pa.field(path, WEATHER_FIELDS.get(path, pa.float64())) for path in paths]
     fields += [pa.field(name, pa.float64()) for name in result_columns]
     fields += [
         pa.field("solver_steps", pa.int64()),

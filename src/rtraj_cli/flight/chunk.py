@@ -16,7 +16,7 @@ import numpy as np
 from rtraj_cli.flight.compiled_engine import CurveSet, new_output
 from rtraj_cli.flight.plan import FlightConstants, FlightInputs
 from rtraj_cli.flight.record import FlightRecord
-from rtraj_cli.physics.weather import WindParameters
+from rtraj_cli.physics.weather import AtmosphereParameters, WindParameters
 
 # Each sample's constants that dispersed keys change (the other constants are the nominal
 # flight's), its segments' numbers (rtraj_cli.flight.plan.NUMBER_FIELDS' first six), its
@@ -37,6 +37,9 @@ CONFIGURATION_NUMBERS = np.dtype([(name, np.float64) for name in CONFIGURATION_F
 CURVE_SCALES = np.dtype([(name, np.float64) for name in SCALE_FIELDS])
 # a sample's power law (WindParameters' numbers); its table comes as an array of its own
 WIND_NUMBERS = np.dtype([(name, np.float64) for name in ("reference_height", "exponent", "reference_x", "reference_y")])
+# a sample's measured air beyond its table (AtmosphereParameters' numbers): the campaign's
+# drawn member or hour gives each sample its own (campaign.batch_weather)
+AIR_NUMBERS = np.dtype([(name, np.float64) for name in ("top_offset", "top_ratio")])
 
 fly_plan = None  # the compiled chain driver, bound by the kernel
 
@@ -76,7 +79,8 @@ def _scaled_curves(base, curves, scales):
 
 
 def fly_chunk(inputs, todo, constants, segment_numbers, motor_numbers, curve_scales, configuration_numbers,
-              wind_tables, wind_numbers, canopies, events, segments, outcome, status) -> None:  # fmt: skip
+              wind_tables, wind_numbers, air_tables, air_numbers, canopies, events, segments, outcome,
+              status) -> None:  # fmt: skip
     """Fly the samples `todo` of a chunk; write their records and each one's outcome status.
 
     inputs : the nominal flight's FlightInputs (compiled form, the curves unscaled);
@@ -85,7 +89,9 @@ def fly_chunk(inputs, todo, constants, segment_numbers, motor_numbers, curve_sca
     CURVE_SCALES, see _scaled_curves; configuration_numbers (n, configurations)
     CONFIGURATION_NUMBERS, the reference area and length and the attitude model's centres
     of mass and inertias, loaded and dry; wind_tables (n, levels, 3) and wind_numbers (n,) WIND_NUMBERS, each sample's
-    wind (its WindParameters' table and power law; the kind is the nominal flight's); canopies (n, canopies) plan.CANOPY, each sample's
+    wind (its WindParameters' table and power law; the kind is the nominal flight's); air_tables
+    (n, levels, 3) and air_numbers (n,) AIR_NUMBERS, each sample's measured air (its
+    AtmosphereParameters; no levels: the standard air); canopies (n, canopies) plan.CANOPY, each sample's
     canopy rows; events (n, segments + 1), segments (n, segments),
     outcome (n, 1): the chunk's records, empty; status (n,).
     """
@@ -123,7 +129,8 @@ def fly_chunk(inputs, todo, constants, segment_numbers, motor_numbers, curve_sca
             inputs.factors,
             WindParameters(wind.kind, wind_tables[i], wind_numbers[i]["reference_height"], wind_numbers[i]["exponent"],
                            wind_numbers[i]["reference_x"], wind_numbers[i]["reference_y"]),
-            inputs.atmosphere,
+            AtmosphereParameters(air_tables[i], air_numbers[i]["top_offset"], air_numbers[i]["top_ratio"]),
+            inputs.terrain,
         )  # fmt: skip
         out = new_output(0, c.relative_tolerance, c.absolute_tolerance, c.max_step, c.refine)
         status[i] = fly_plan(sample, FlightRecord(events[i], segments[i], outcome[i]), out)

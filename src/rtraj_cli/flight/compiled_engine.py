@@ -212,7 +212,7 @@ def liftoff_time(inputs, motor, mass, mass_rate, mass_time, burn_per_impulse, g,
     ignition = row["ignition_time"]
     burnout = ignition + row["burn_time"]
     cos_inclination = inputs.constants.rail_z
-    no_event = EventConstants(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    no_event = EventConstants(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, inputs.terrain)
     root = Root(True, 0, no_event, 0.0, 1.0, np.zeros(6), np.zeros((6, 4)), np.zeros(6), curves,
                  curve, ignition, mass, mass_rate, mass_time, burn_per_impulse, g, cos_inclination)  # fmt: skip
     grid = np.linspace(after, burnout, 2001)

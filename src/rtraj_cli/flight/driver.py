@@ -43,6 +43,7 @@ from rtraj_cli.flight.events import (
     TIME,
     TOUCHDOWN,
     EventConstants,
+    ground_level,
 )
 from rtraj_cli.physics.gravity import gravity
 
@@ -75,7 +76,7 @@ def _event_constants(inputs, k) -> EventConstants:
     c = inputs.constants
     return EventConstants(
         c.x0, c.y0, c.z0, c.rail_x, c.rail_y, c.rail_z, c.rail_length,
-        inputs.segments[k]["end_level"], c.initial_speed,
+        inputs.segments[k]["end_level"], c.initial_speed, c.elevation, inputs.terrain,
     )  # fmt: skip
 
 
@@ -119,8 +120,10 @@ def _fly_rail(inputs, k, y, params, record, out):
     return _fail(record, RAIL_STALLS, k, t), t, y, point
 
 
-def _ended_before_start(segment, t, y) -> bool:
-    """Return whether a segment's end has come before it starts (it then has zero length)."""
+def _ended_before_start(segment, t, y, ground) -> bool:
+    """Return whether a segment's end has come before it starts (it then has zero length).
+
+    ground : the ground's z [m] under the body (0, or the terrain's)."""
     end = segment["end"]
     if end == TIME:
         return segment["end_time"] <= t
@@ -131,7 +134,7 @@ def _ended_before_start(segment, t, y) -> bool:
     if end == TOUCHDOWN:
         # on the ground already (a main deployed at 0 m): integrating from z = 0 falling
         # would only find the touchdown at its start, or miss it
-        return y[2] <= 0.0 and y[5] <= 0.0
+        return y[2] <= ground and y[5] <= 0.0
     return False
 
 
@@ -154,7 +157,7 @@ def _fly_line(inputs, line, t, y, deploy_times, record, out) -> int:
             if status != OK:
                 result["end"] = t
                 return status
-        elif _ended_before_start(segment, t, y):
+        elif _ended_before_start(segment, t, y, ground_level(y, _event_constants(inputs, k))):
             point = record_point(k, t, y, params, record, out)
             result["zero_length"] = True
         else:

@@ -13,6 +13,7 @@ import math
 from typing import NamedTuple
 
 from rtraj_cli.limits import MAX_SOLVER_STEPS  # noqa: F401 - the step limit the kernel compiles in
+from rtraj_cli.physics.terrain import Terrain, ground_height
 
 # Event kinds. TIME is the end of a segment at a time known in advance (a burnout, an
 # ignition): no root to find.
@@ -20,7 +21,7 @@ TIME = 0
 RAIL_EXIT = 1  # the vehicle has moved the rail length along the rail axis
 APOGEE = 2  # vertical velocity crosses zero going down
 ALTITUDE = 3  # altitude falls through the segment's level (a parachute deployment)
-TOUCHDOWN = 4  # the mass centre reaches the ground (z = 0) falling
+TOUCHDOWN = 4  # the mass centre reaches the ground (z = 0, or the terrain under it) falling
 RAIL_STALL = 5  # on the rail, the along-rail speed falls to zero
 
 # The direction of the zero crossing each kind looks for, indexed by kind.
@@ -48,6 +49,16 @@ class EventConstants(NamedTuple):
     rail_length: float  # Ltower [m]
     level: float  # the altitude of an ALTITUDE event [m]
     rest_speed: float  # veps [m/s]: the speed along the rail of a vehicle held on it
+    elevation: float  # h [m] of the site above sea level
+    terrain: Terrain  # the ground's heights (rtraj_cli.physics.terrain); no rows: z = 0
+
+
+def ground_level(y, constants: EventConstants) -> float:
+    """Return the ground's z [m] under the state y's mass centre: 0 without a terrain."""
+    c = constants
+    if c.terrain.heights.shape[0] == 0:
+        return 0.0
+    return ground_height(c.terrain, y[0], y[1]) - c.elevation
 
 
 def event_value(kind: int, y, constants: EventConstants) -> float:
@@ -65,7 +76,9 @@ def event_value(kind: int, y, constants: EventConstants) -> float:
     if kind == ALTITUDE:
         return y[2] - c.level
     if kind == TOUCHDOWN:
-        return y[2]
+        if c.terrain.heights.shape[0] == 0:
+            return y[2]  # the flat ground at the site's level, as before a terrain existed
+        return y[2] - ground_level(y, c)
     if kind == RAIL_STALL:
         return y[3] * c.rail_x + y[4] * c.rail_y + y[5] * c.rail_z
     return math.nan
@@ -74,8 +87,8 @@ def event_value(kind: int, y, constants: EventConstants) -> float:
 def settle(kind: int, y, constants: EventConstants) -> None:
     """Set the located state y exactly on the event of `kind`, in place.
 
-    An apogee has vz = 0 exactly, a deployment altitude z = level, a touchdown z = 0
-    (a touchdown at -1e-13 m is still a touchdown at 0), and a vehicle that stopped on
+    An apogee has vz = 0 exactly, a deployment altitude z = level, a touchdown z = 0 or
+    the terrain's z under it (a touchdown at -1e-13 m is still a touchdown at 0), and a vehicle that stopped on
     the rail rests on it at the rest speed until thrust lifts it again.
     """
     c = constants
@@ -84,7 +97,7 @@ def settle(kind: int, y, constants: EventConstants) -> None:
     elif kind == ALTITUDE:
         y[2] = c.level
     elif kind == TOUCHDOWN:
-        y[2] = 0.0
+        y[2] = ground_level(y, c)
     elif kind == RAIL_STALL:
         y[3] = c.rest_speed * c.rail_x
         y[4] = c.rest_speed * c.rail_y

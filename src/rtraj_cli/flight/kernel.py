@@ -42,6 +42,7 @@ from rtraj_cli.flight.record import FlightRecord, new_record
 from rtraj_cli.flight.results import results_of
 from rtraj_cli.flight.summary import check_outcome
 from rtraj_cli.physics import atmosphere, attitude, forces, gravity, lookups, parachutes, weather
+from rtraj_cli.physics import terrain as terrain_model
 from rtraj_cli.physics.forces import PointState
 from rtraj_cli.vehicle.model import FlightModel
 
@@ -55,7 +56,7 @@ METHOD = "DOPRI5 (compiled)"
 STEP_FAILED_MESSAGE = "required step size is less than spacing between numbers"
 
 # Every module the kernel compiles code from (see rtraj_cli.flight.compile_cache).
-_COMPILED_MODULES = (atmosphere, attitude, forces, gravity, lookups, parachutes, weather, limits, events,
+_COMPILED_MODULES = (atmosphere, attitude, forces, gravity, lookups, parachutes, terrain_model, weather, limits, events,
                      record, driver, dopri, compiled_engine, chunk, sys.modules[__name__])  # fmt: skip
 ENGINE_MODULES = (dopri, compiled_engine)  # the compiled engine's plain-Python sources
 _KERNEL_INDEX = "driver.fly_plan-*.nbi"
@@ -241,6 +242,9 @@ def _physics() -> dict:
     # where a segment starts (its first derivative, the initial step): called, for each
     # inlined copy of the force law adds about 3 s to the first compilation
     called_derivative = _compile(compiled_engine.derivative, _point=point)
+    # the ground under a body (the touchdown event): called only where a terrain is given
+    ground = _compile(events.ground_level, ground_height=_compile(terrain_model.ground_height,
+                                                                 _cell=_compile(terrain_model._cell)))
     return dict(
         _point=point,
         _step_point=inline_point,
@@ -250,8 +254,9 @@ def _physics() -> dict:
         pchip_integral=curve_functions["pchip_integral"],
         factor_value=curve_functions["factor_value"],
         gravity=gravity_c,
-        event_value=_compile(events.event_value, inline=True),
-        settle=_compile(events.settle, inline=True),
+        ground_level=ground,
+        event_value=_compile(events.event_value, inline=True, ground_level=ground),
+        settle=_compile(events.settle, inline=True, ground_level=ground),
         accumulate_point=_compile(record.accumulate_point, inline=True),
     )
 
@@ -305,6 +310,7 @@ def _engine(size: int):
             record_point=engine["record_point"],
             liftoff_time=engine["liftoff_time"],
             gravity=_PHYSICS["gravity"],
+            ground_level=_PHYSICS["ground_level"],
         )
     return _FLIERS[size]
 

@@ -47,6 +47,7 @@ from rtraj_cli.flight.events import ALTITUDE, APOGEE, RAIL_EXIT, TIME, TOUCHDOWN
 from rtraj_cli.flight.plan_numbers import NUMBER_FIELDS, Number, plan_numbers, sequence_names
 from rtraj_cli.flight.plan_tables import PlanTables
 from rtraj_cli.physics.stochastic import StochasticFactors
+from rtraj_cli.physics.terrain import NO_TERRAIN, Terrain
 from rtraj_cli.physics.weather import AtmosphereParameters, WindParameters
 from rtraj_cli.vehicle.curves import DragCurve
 from rtraj_cli.vehicle.model import FlightModel
@@ -159,6 +160,7 @@ class FlightInputs(NamedTuple):
     factors: object  # the stochastic factors, or None (their compiled form on that engine)
     wind: WindParameters  # the wind against altitude (tuples, or arrays on the compiled engine)
     atmosphere: AtmosphereParameters  # a measured atmosphere; no levels: the standard one
+    terrain: Terrain  # the ground's heights in the frame; NO_TERRAIN: the site's level
 
 
 @dataclass(frozen=True)
@@ -197,6 +199,7 @@ class Plan:
     # a campaign's batch path sets each sample's numbers (rtraj_cli.campaign.batch)
     number_sources: dict = dataclasses.field(default_factory=dict)
     failures: tuple[str, ...] = ()  # the failure modes flown (rtraj_cli.vehicle.failures)
+    terrain_source: str = ""  # the [launch_site] terrain file, for messages; "": none
 
     @property
     def segments(self) -> np.ndarray:
@@ -415,6 +418,7 @@ def build_plan(model: FlightModel) -> Plan:
         factors=factors,
         wind=model.weather.wind,
         atmosphere=model.weather.atmosphere,
+        terrain=NO_TERRAIN if model.terrain is None else model.terrain,
     )
     levels = model.weather.atmosphere.table[:, 0]
     return Plan(
@@ -437,4 +441,5 @@ def build_plan(model: FlightModel) -> Plan:
         weather_source=model.weather.source,
         number_sources={name: tuple(values) for name, values in draft.sources.items()},
         failures=model.failures,
+        terrain_source=model.terrain_source,
     )

@@ -11,7 +11,7 @@ import math
 import re
 
 from rtraj_cli import __version__
-from rtraj_cli.errors import FlightError
+from rtraj_cli.errors import FlightError, InputError
 from rtraj_cli.flight.driver import MAX_RAIL_STALLS
 from rtraj_cli.flight.events import (
     ALTITUDE,
@@ -30,6 +30,7 @@ from rtraj_cli.flight.events import (
 from rtraj_cli.flight.plan import Plan
 from rtraj_cli.flight.record import FlightRecord, as_columns
 from rtraj_cli.physics.atmosphere import MAX_ALTITUDE
+from rtraj_cli.physics.terrain import ground_height, has_terrain, inside
 from rtraj_cli.vehicle.sections import MAX_SOLVER_STEPS
 
 
@@ -46,6 +47,7 @@ def check_outcome(plan: Plan, record: FlightRecord, solver_message: str = "") ->
     outcome = record.outcome[0]
     status = int(outcome["status"])
     if status == OK:
+        check_terrain(plan, record)
         return
     k = int(outcome["segment"])
     t = float(outcome["time"])
@@ -258,6 +260,33 @@ def flight_warnings(plan: Plan, record: FlightRecord, results: dict[str, list] |
     return warnings
 
 
+def terrain_height(plan: Plan, x: float, y: float) -> float | None:
+    """Return the terrain's height above sea level [m] at the frame point (x, y); None without one."""
+    terrain = plan.inputs.terrain
+    return float(ground_height(terrain, x, y)) if has_terrain(terrain) else None
+
+
+def check_terrain(plan: Plan, record: FlightRecord) -> None:
+    """Raise InputError, naming the terrain file and the point, for a body landing outside its grid."""
+    terrain = plan.inputs.terrain
+    if not has_terrain(terrain):
+        return
+    occurred, events = record.segments["occurred"], record.events
+    for line, segments in enumerate(plan.line_ranges):
+        flown = [k for k in segments if occurred[k]]
+        if not flown:
+            continue
+        x, y = float(events[flown[-1] + 1]["x"]), float(events[flown[-1] + 1]["y"])
+        if not inside(terrain, x, y):
+            rows, columns = terrain.heights.shape
+            body = "the vehicle" if line == 0 else plan.bodies[line - 1].name
+            raise InputError(
+                f"{plan.terrain_source}: {body} lands at x = {x:.0f} m, y = {y:.0f} m, outside the terrain "
+                f"model's extent about the site (x {terrain.x0:.0f}..{terrain.x0 + (columns - 1) * terrain.dx:.0f} m, "
+                f"y {terrain.y0:.0f}..{terrain.y0 + (rows - 1) * terrain.dy:.0f} m; docs/terrain.md)"
+            )
+
+
 def _number(value: float) -> float | None:
     return None if value != value else value
 
@@ -337,6 +366,7 @@ def build_summary(plan: Plan, record: FlightRecord, solver: dict, warnings: list
         "landing_x_m": landing_x,
         "landing_y_m": landing_y,
         "landing_range_m": math.hypot(landing_x, landing_y),
+        "landing_terrain_m": terrain_height(plan, landing_x, landing_y),
         "flight_time_s": events["t"][last + 1],
         "sequences": _sequences(plan, results, main),
         "skipped_sequences": [numbers[k] for k in main if not occurred[k]],
@@ -386,7 +416,7 @@ def _body_summary(plan: Plan, body, results: dict[str, list], events: dict[str, 
     flown = [k for k in segments if results["occurred"][k]]
     entry = {"name": body.name, "flown": bool(flown), "separation_time_s": None, "apogee_m": None,
              "apogee_time_s": None, "impact_time_s": None, "impact_x_m": None, "impact_y_m": None,
-             "impact_range_m": None, "impact_speed_m_s": None}  # fmt: skip
+             "impact_range_m": None, "impact_speed_m_s": None, "impact_terrain_m": None}  # fmt: skip
     if flown:
         top = max(flown, key=lambda k: (results["apogee"][k], -k))
         last = flown[-1] + 1
@@ -400,6 +430,7 @@ def _body_summary(plan: Plan, body, results: dict[str, list], events: dict[str, 
             impact_y_m=y,
             impact_range_m=math.hypot(x, y),
             impact_speed_m_s=events["v"][last],
+            impact_terrain_m=terrain_height(plan, x, y),
         )
     entry.update(
         mass_kg=body.mass,

@@ -9,11 +9,14 @@ model itself (`vehicle.model.build_model`) reads no file.
 from __future__ import annotations
 
 from rtraj_cli.errors import InputError
+from rtraj_cli.io import terrain as terrain_files
 from rtraj_cli.io import weather_files
 from rtraj_cli.io.aero_files import read_aero_curve
 from rtraj_cli.io.curve_files import read_drag_curve, read_thrust_curve
 from rtraj_cli.io.file_cache import read_once
+from rtraj_cli.physics.terrain import Terrain
 from rtraj_cli.vehicle.config import Config
+from rtraj_cli.vehicle.geography import SiteFrame
 from rtraj_cli.vehicle.inputs import ModelInputs, StageInputs
 from rtraj_cli.vehicle.model import FlightModel, build_model
 from rtraj_cli.vehicle.sections import Stage, parse_utc
@@ -54,6 +57,17 @@ def read_weather(config: Config, source: str = "configuration") -> WeatherProfil
     return None
 
 
+def read_terrain(config: Config) -> Terrain | None:
+    """Return the ground of the [launch_site] terrain file in the flight's frame, or None."""
+    site = config.launch_site
+    if site.terrain is None:
+        return None
+    if site.longitude_deg is None:
+        raise InputError(f"launch_site.terrain: needs launch_site.longitude_deg to place the site in {site.terrain}")
+    frame = SiteFrame(site.latitude_deg, site.longitude_deg, site.elevation_m, site.x_heading_deg)
+    return read_once(terrain_files.read_terrain, site.terrain, frame)
+
+
 def read_inputs(config: Config, given: dict | None = None, weather: WeatherProfile | None = None) -> ModelInputs:
     """Return what a configuration's files hold: each stage's curves and the weather profile.
 
@@ -62,7 +76,7 @@ def read_inputs(config: Config, given: dict | None = None, weather: WeatherProfi
     """
     given = given or {}
     stages = tuple(read_stage(stage, given.get(f"stage{k + 1}")) for k, stage in enumerate(config.stage_tables))
-    return ModelInputs(stages, read_weather(config) if weather is None else weather)
+    return ModelInputs(stages, read_weather(config) if weather is None else weather, read_terrain(config))
 
 
 def load_model(config: Config) -> FlightModel:

@@ -265,7 +265,7 @@ def stage_key(index: int, seed_form: bool, key: str) -> str:
 
 
 CURVE_KEYS = ("thrust_curve", "drag_curve", "spent_drag_curve", "drag_curve_power_on", "aero_curve")
-FILE_KEYS = {"wind": ("file",), "range": ("boundary", "keep_out")}  # other tables' file paths (or lists of them), relative to the configuration
+FILE_KEYS = {"wind": ("file",), "range": ("boundary", "keep_out"), "launch_site": ("terrain",)}  # other tables' file paths (or lists of them), relative to the configuration
 # The tables of a configuration by name; stage1 .. stage5 stand for the stages in either form.
 SECTIONS: dict[str, type[Section]] = {
     **{

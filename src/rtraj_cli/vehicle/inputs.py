@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from rtraj_cli.physics.terrain import Terrain
 from rtraj_cli.vehicle.curves import AeroTable, DragCurve, ThrustCurve
 from rtraj_cli.vehicle.weather_profile import WeatherProfile
 
@@ -27,7 +28,9 @@ class StageInputs:
 
 @dataclass(frozen=True)
 class ModelInputs:
-    """Every stage's curves (bottom first) and the weather profile of a [wind] file (or None)."""
+    """Every stage's curves (bottom first), the weather profile of a [wind] file (or None)
+    and the ground's heights in the frame of a [launch_site] terrain file (or None)."""
 
     stages: tuple[StageInputs, ...]
     weather: WeatherProfile | None = None
+    terrain: Terrain | None = None

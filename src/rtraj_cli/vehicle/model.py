@@ -18,6 +18,7 @@ from rtraj_cli.errors import InputError
 from rtraj_cli.physics.atmosphere import MAX_ALTITUDE, temperature_offset
 from rtraj_cli.physics.gravity import earth_radius, sea_level_gravity
 from rtraj_cli.physics.parachutes import canopy_area
+from rtraj_cli.physics.terrain import Terrain
 from rtraj_cli.physics.weather import local_air
 from rtraj_cli.vehicle.aerodynamics_model import (  # noqa: F401 - re-exported: the model's names
     AERO_MACH,
@@ -139,6 +140,8 @@ class FlightModel:
     failures: tuple[str, ...] = ()
     unlit_stage: int = -1  # the first stage (0-based) that does not ignite; -1: every one does
     separates: bool = True  # False: no stage separates, the stack flies as one body
+    terrain: Terrain | None = None  # the ground's heights in the frame ([launch_site] terrain); None: flat
+    terrain_source: str = ""  # its file, for messages
 
 
 def _canopy(recovery: Recovery, name: str) -> Canopy | None:
@@ -395,4 +398,6 @@ def _build_model(config: Config, inputs: ModelInputs) -> FlightModel:
         stochastic_seed=stochastics.seed,
         stochastic_interval=stochastics.interval_s,
         attitude_model=solver.attitude,
+        terrain=inputs.terrain,
+        terrain_source=site_cfg.terrain or "",
     )

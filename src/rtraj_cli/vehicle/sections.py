@@ -113,6 +113,10 @@ class LaunchSite(Section):
     x_heading_deg: float = Field(
         90.0, ge=0, lt=360, description="the bearing of the frame's x axis, clockwise from true north [deg]"
     )
+    terrain: str | None = Field(
+        None, description="a digital elevation model (SRTM/NASADEM .hgt or NetCDF): each body lands on its "
+        "ground, not at the site's level (docs/terrain.md)"
+    )
 
 
 class Recovery(Section):
