@@ -192,16 +192,16 @@ def test_draws_of_a_chunk_are_the_draws_of_its_samples_one_by_one():
 
 
 def test_the_chunk_s_generator_states_are_numpy_s_and_checked_against_it(monkeypatch):
-    """_pcg64_states works out SeedSequence and PCG64's seeding; should it ever disagree
+    """pcg64_states works out SeedSequence and PCG64's seeding; should it ever disagree
     with numpy's (a change of numpy), every sample takes numpy's own way, same draws."""
-    from rtraj_cli.vehicle import dispersion as module
+    from rtraj_cli.vehicle import seeding as module
 
     indices = list(range(0, 5000, 37))
-    states = module._pcg64_states(2024, indices)
+    states = module.pcg64_states(2024, indices)
     for index, state in zip(indices, states):
         assert state == np.random.PCG64(np.random.SeedSequence([2024, index])).state
     monkeypatch.setattr(module, "_PCG_MULTIPLIER", module._PCG_MULTIPLIER + 2)
-    assert module._pcg64_states(2024, indices) == [None] * len(indices)
+    assert module.pcg64_states(2024, indices) == [None] * len(indices)
     dispersion = parse({"stage1.thrust_scale": {"normal": 0.02}})
     seeds, values = draw_samples(dispersion, {"stage1.thrust_scale": 1.0}, 2024, indices[:5])
     one_by_one = [draw_sample(dispersion, {"stage1.thrust_scale": 1.0}, 2024, i) for i in indices[:5]]

@@ -47,6 +47,7 @@ from rtraj_cli.campaign.batch_base import (  # noqa: F401 - re-exported: the bat
 from rtraj_cli.campaign.batch_inputs import ChunkInputs, _field_bounds_hold, prepare_chunk  # noqa: F401
 from rtraj_cli.campaign.samples import run_sample
 from rtraj_cli.campaign.schema import Campaign, SampleResult
+from rtraj_cli.campaign.weather import weather_column
 from rtraj_cli.flight.events import OK
 from rtraj_cli.vehicle.failures import failure_label
 
@@ -63,6 +64,8 @@ def batch_unsupported(campaign: Campaign) -> str | None:
     if outside:
         return f"the dispersed key {outside[0]}"
     base = base_of(campaign)
+    if base.weather is not None and base.weather.unsupported:
+        return base.weather.unsupported
     stochastic_keys = any(path.startswith("stochastics.") for path in campaign.dispersion.paths)
     if base.plan.inputs.factors is not None or (stochastic_keys and base.config.stochastics.enabled):
         return "the stochastic force"
@@ -107,7 +110,7 @@ def _fly(base: BatchBase, chunk: ChunkInputs, todo: np.ndarray):
     status = np.full(n, -1, dtype=np.int64)
     kernel.fly_chunk(base.inputs, todo, chunk.constants, chunk.segment_numbers, chunk.motor_numbers,
                      chunk.curve_scales, chunk.configuration_numbers, chunk.wind_tables, chunk.wind_numbers,
-                     chunk.canopies, events, segments, outcome, status)  # fmt: skip
+                     chunk.air_tables, chunk.air_numbers, chunk.canopies, events, segments, outcome, status)  # fmt: skip
     return events, segments, outcome, status
 
 
@@ -125,6 +128,8 @@ def _flown(campaign: Campaign, indices: list[int]):
         base.plan, events[rows_of], segments[rows_of], outcome[rows_of, 0], campaign.result_columns,
         chunk.segment_numbers["end_time"][rows_of], chunk.segment_numbers["end_level"][rows_of],
     )  # fmt: skip
+    if base.weather is not None:  # above a drawn profile's top: its own warning, the per-sample path's
+        fallback = fallback | (segments["apogee"][rows_of].max(axis=1, initial=-np.inf) > base.weather.lowest_top)
     position = np.full(len(indices), -1, dtype=np.int64)
     position[rows_of] = np.where(fallback, -1, np.arange(len(rows_of)))
     # invalid, failed or unusual: the per-sample path words it
@@ -136,6 +141,8 @@ def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
     """Return the samples of one chunk, flown on the batch path (see the module's docstring)."""
     chunk, columns, position, others = _flown(campaign, indices)
     paths = campaign.dispersion.paths
+    drawn = [weather_column(campaign.dispersion.weather.get(path), chunk.values[:, k].tolist())
+             for k, path in enumerate(paths)]  # fmt: skip
     results = []
     for i, index in enumerate(indices):
         j = position[i]
@@ -143,7 +150,7 @@ def run_chunk(campaign: Campaign, indices: list[int]) -> list[SampleResult]:
             results.append(others[i])
             continue
         row = {"sample": index, "status": "ok", "error": None, "stochastic_seed": chunk.seeds[i],
-               "failure": failure_label(campaign.flown), **dict(zip(paths, chunk.values[i].tolist()))}  # fmt: skip
+               "failure": failure_label(campaign.flown), **{path: drawn[k][i] for k, path in enumerate(paths)}}  # fmt: skip
         row.update({name: column[j] for name, column in columns.items()})
         results.append(SampleResult(row))
     return results
@@ -155,7 +162,8 @@ def chunk_table(campaign: Campaign, indices: list[int], schema: pa.Schema) -> pa
     chunk, columns, position, others = _flown(campaign, indices)
     values = {"sample": list(indices), "status": ["ok"] * len(indices), "error": [None] * len(indices),
               "stochastic_seed": list(chunk.seeds), "failure": [failure_label(campaign.flown)] * len(indices)}  # fmt: skip
-    values.update({path: chunk.values[:, k].tolist() for k, path in enumerate(campaign.dispersion.paths)})
+    values.update({path: weather_column(campaign.dispersion.weather.get(path), chunk.values[:, k].tolist())
+                   for k, path in enumerate(campaign.dispersion.paths)})  # fmt: skip
     for name, column in columns.items():
         # a sample the per-sample path flies has no entry (none at all when no flight of the
         # chunk succeeded): its row is set from that path's below

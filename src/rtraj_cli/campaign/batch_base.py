@@ -16,6 +16,7 @@ from rtraj_cli.vehicle.config import STAGE_PATH
 from rtraj_cli.vehicle.config_files import validate_config
 from rtraj_cli.vehicle.dispersion import AERODYNAMICS_KEYS
 from rtraj_cli.vehicle.model import aerodynamics_model, build_model
+from rtraj_cli.vehicle.weather_draws import WEATHER_KEYS
 
 # a stage's dimensions: its configurations' reference area and length
 DIMENSION_KEYS = ("length_m", "outer_diameter_m", "fin_width_m", "fin_thickness_m")
@@ -37,10 +38,12 @@ SITE_KEYS = {
 CANOPY_KEYS = SITE_KEYS["recovery"][1:]  # the keys the vehicle's canopy rows come from
 SITE_AIR_KEYS = ("latitude_deg", "elevation_m", "ground_temperature_K")  # site_numbers' arguments
 WIND_KEYS = SITE_KEYS["wind"]
-# The dispersed keys the batch path sets (stageK.KEY for any stage K).
+# The dispersed keys the batch path sets (stageK.KEY for any stage K); the [wind] file's drawn
+# member and hour (vehicle.weather_draws) set each sample's wind and air (campaign.batch_weather).
 BATCH_KEYS = (tuple(f"stageK.{key}" for key in STAGE_KEYS)
               + tuple(f"stageK.aerodynamics.{key}" for key in AERODYNAMICS_KEYS)
-              + tuple(f"{section}.{key}" for section, keys in SITE_KEYS.items() for key in keys))  # fmt: skip
+              + tuple(f"{section}.{key}" for section, keys in SITE_KEYS.items() for key in keys)
+              + WEATHER_KEYS)  # fmt: skip
 # The CONFIGURATION fields a sample's aerodynamics keys set, in fly_chunk's order
 CONFIGURATION_KEYS = (("center_of_mass_loaded", "center_of_mass_m"), ("center_of_mass_dry", "center_of_mass_dry_m"),
                       ("inertia_loaded", "pitch_inertia_kg_m2"), ("inertia_dry", "pitch_inertia_dry_kg_m2"))  # fmt: skip
@@ -52,6 +55,8 @@ MIN_BATCH_TIMEOUT_S = 10.0
 def batch_key(path: str) -> bool:
     """Return whether the batch path sets a dispersed key (a dotted path)."""
     section, _, key = path.partition(".")
+    if path in WEATHER_KEYS:
+        return True
     if STAGE_PATH.fullmatch(section):
         return key in STAGE_KEYS or key.removeprefix("aerodynamics.") in AERODYNAMICS_KEYS
     return key in SITE_KEYS.get(section, ())
@@ -71,6 +76,7 @@ class BatchBase:
     file_impulses: tuple[float, ...]  # each stage's thrust curve's PCHIP impulse, unscaled [N s]
     curve_roles: tuple[tuple[str, int], ...]  # each curve: ("drag" | "thrust", stage)
     weather_profile: object  # the [wind] file's WeatherProfile, or None
+    weather: object = None  # the drawn members' or hours' WeatherChoices (campaign.batch_weather), or None
 
 
 _BASES: dict[tuple, BatchBase] = {}
@@ -88,6 +94,7 @@ def base_of(campaign: Campaign) -> BatchBase:
 
 
 def _buildbase_of(campaign: Campaign) -> BatchBase:
+    from rtraj_cli.campaign.batch_weather import weather_choices
     from rtraj_cli.flight import kernel
 
     config = validate_config(campaign.raw, "the campaign's configuration")
@@ -126,4 +133,5 @@ def _buildbase_of(campaign: Campaign) -> BatchBase:
     inputs = kernel.compiled_inputs(plan)
     inputs = inputs._replace(curves=kernel.curve_set(pchips))
     return BatchBase(config, model, plan, inputs, tuple(curve.burn_time for curve in thrust),
-                 tuple(curve.pchip.integrals[-1] for curve in thrust), tuple(roles), read.weather)  # fmt: skip
+                 tuple(curve.pchip.integrals[-1] for curve in thrust), tuple(roles), read.weather,
+                 weather_choices(campaign, config, model))  # fmt: skip

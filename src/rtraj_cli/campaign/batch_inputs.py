@@ -24,6 +24,7 @@ from rtraj_cli.campaign.batch_base import (
     WIND_KEYS,
     BatchBase,
 )
+from rtraj_cli.campaign.batch_weather import chunk_air, chunk_candidates
 from rtraj_cli.campaign.schema import Campaign
 from rtraj_cli.errors import InputError
 from rtraj_cli.flight.chunk import (
@@ -85,6 +86,8 @@ class ChunkInputs:
     configuration_numbers: np.ndarray  # (n, configurations) chunk.CONFIGURATION_NUMBERS
     wind_tables: np.ndarray  # (n, levels, 3): each sample's WindParameters.table
     wind_numbers: np.ndarray  # (n,) chunk.WIND_NUMBERS: each sample's power law
+    air_tables: np.ndarray  # (n, levels, 3): each sample's AtmosphereParameters.table
+    air_numbers: np.ndarray  # (n,) chunk.AIR_NUMBERS: each sample's air above its table's top
     canopies: np.ndarray  # (n, canopies) plan.CANOPY: each sample's canopy rows
 
 
@@ -92,6 +95,7 @@ def prepare_chunk(campaign: Campaign, base: BatchBase, indices: list[int]) -> Ch
     """Return a chunk's samples drawn, screened and turned into their flights' numbers."""
     seeds, values = draw_samples(campaign.dispersion, campaign.nominal, campaign.seed, indices)
     n = len(indices)
+    chosen = chunk_candidates(campaign, base, values)  # each sample's drawn member or hour, or None
     config, model, plan = base.config, base.model, base.plan
     tables = config.stage_tables
     count = len(tables)
@@ -100,7 +104,8 @@ def prepare_chunk(campaign: Campaign, base: BatchBase, indices: list[int]) -> Ch
     dispersed = {}
     for j, path in enumerate(campaign.dispersion.paths):
         section, _, key = path.partition(".")
-        valid &= _field_bounds_hold(section, key, values[:, j])
+        if path not in campaign.dispersion.weather:  # a drawn member or hour is the file's, not a number
+            valid &= _field_bounds_hold(section, key, values[:, j])
         dispersed[path] = values[:, j]
 
     def value(section: str, key: str, nominal) -> np.ndarray:
@@ -147,7 +152,7 @@ def prepare_chunk(campaign: Campaign, base: BatchBase, indices: list[int]) -> Ch
     powered = sum(delays[k] + burn[k] for k in range(count))  # build_model's step bound
     valid &= powered / model.max_step <= MAX_SOLVER_STEPS * (1.0 - 1e-9)
 
-    constants, site_valid = _constants(campaign, base, value, n)
+    constants, site_valid = _constants(campaign, base, value, n, chosen)
     valid &= site_valid
 
     scales = np.empty((n, len(base.curve_roles)), dtype=CURVE_SCALES)
@@ -181,24 +186,29 @@ def prepare_chunk(campaign: Campaign, base: BatchBase, indices: list[int]) -> Ch
             for field in ("center_of_mass_loaded", "center_of_mass_dry"):
                 valid &= (numbers[field][:, j] > 0.0) & (numbers[field][:, j] < tables[j].length_m)
     valid &= _dimensions(campaign, base, value, numbers, n)
-    wind_tables, wind_numbers, wind_valid = _winds(campaign, base, value, n)
+    wind_tables, wind_numbers, wind_valid = _winds(campaign, base, value, n, chosen)
     canopies, canopies_valid = _canopies(campaign, base, value, n)
     valid &= wind_valid & canopies_valid
     return ChunkInputs(list(indices), seeds, values, valid, constants, segment_numbers, motor_numbers, scales, numbers,
-                  wind_tables, wind_numbers, canopies)  # fmt: skip
+                  wind_tables, wind_numbers, *chunk_air(base, n, chosen), canopies)  # fmt: skip
 
 
-def _winds(campaign: Campaign, base: BatchBase, value, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _winds(campaign: Campaign, base: BatchBase, value, n: int, chosen) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return each sample's wind (its WindParameters' table and power law) and where the
     schema takes its [wind] table.
 
     Where a wind key or the frame's heading (launch_site.x_heading_deg, the bearing the
     wind's components are taken against) is dispersed, each sample's [wind] table is
     validated by the schema's own model (`Wind`: its bounds, from_deg taken modulo 360)
-    and its wind made by the flight's own function (`vehicle.weather.wind_parameters`).
+    and its wind made by the flight's own function (`vehicle.weather.wind_parameters`), from
+    the profile of its drawn member or hour where the campaign draws them (chosen: each
+    sample's candidate, campaign.batch_weather; None: the nominal profile).
     """
     wind = base.plan.inputs.wind
-    tables = np.repeat(np.asarray(wind.table, dtype=float)[None], n, axis=0)
+    if chosen is None:
+        tables = np.repeat(np.asarray(wind.table, dtype=float)[None], n, axis=0)
+    else:
+        tables = base.weather.wind_tables[chosen]
     numbers = np.empty(n, dtype=WIND_NUMBERS)
     for name in WIND_NUMBERS.names:
         numbers[name] = getattr(wind, name)
@@ -216,7 +226,8 @@ def _winds(campaign: Campaign, base: BatchBase, value, n: int) -> tuple[np.ndarr
         except ValueError:
             valid[i] = False  # the per-sample path words it
             continue
-        parameters = wind_parameters(sample, math.radians(headings[i]), site.elevation_m, base.weather_profile)
+        profile = base.weather_profile if chosen is None else base.weather.profiles[chosen[i]]
+        parameters = wind_parameters(sample, math.radians(headings[i]), site.elevation_m, profile)
         tables[i] = parameters.table
         for name in WIND_NUMBERS.names:
             numbers[i][name] = getattr(parameters, name)
@@ -304,8 +315,9 @@ def _numbers(plan: Plan, dtype: np.dtype, rows: np.ndarray, numbers: dict, n: in
     return out
 
 
-def _constants(campaign: Campaign, base: BatchBase, value, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Return each sample's VARIED_CONSTANTS and where the flight model can be built from them."""
+def _constants(campaign: Campaign, base: BatchBase, value, n: int, chosen) -> tuple[np.ndarray, np.ndarray]:
+    """Return each sample's VARIED_CONSTANTS and where the flight model can be built from them
+    (chosen: each sample's drawn member or hour, whose air sets the site's, or None)."""
     c = base.plan.inputs.constants
     nominal = [getattr(c, name) for name in VARIED_CONSTANTS]
     constants = np.empty(n, dtype=CONSTANTS)
@@ -349,6 +361,9 @@ def _constants(campaign: Campaign, base: BatchBase, value, n: int) -> tuple[np.n
             row["elevation"], row["radius"], row["sea_level_gravity"] = elevation, radius, gravity_0
             row["temperature_offset"], row["ground_density"] = offset, density
             valid[i] &= math.isfinite(density)
+    elif chosen is not None:  # the drawn member's or hour's measured air at the site
+        constants["temperature_offset"] = base.weather.temperature_offset[chosen]
+        constants["ground_density"] = base.weather.ground_density[chosen]
     valid &= constants["elevation"] + constants["z0"] <= MAX_ALTITUDE  # build_model's start below the top
     if "initial_conditions.initial_speed_m_s" in paths:
         constants["initial_speed"] = value("initial_conditions", "initial_speed_m_s", None)

@@ -10,6 +10,7 @@ from rtraj_cli.analysis.containment import range_areas
 from rtraj_cli.campaign.inputs import input_digests
 from rtraj_cli.campaign.samples import compile_kernel
 from rtraj_cli.campaign.schema import FLIGHT_TIMEOUT_S, Campaign, result_columns
+from rtraj_cli.campaign.weather import resolve_weather
 from rtraj_cli.flight.plan import build_plan
 from rtraj_cli.io.model_inputs import load_model
 from rtraj_cli.vehicle.config import Config
@@ -37,10 +38,12 @@ def prepare_campaign(
     failures = {mode: float(p) for mode, p in config.failures.items() if p > 0}
     if config.failures:  # the campaign's own flight flies none: each sample draws its modes
         config = config.model_copy(update={"failures": {}})
+    dispersion = parse_dispersion(config.dispersion, str(config_path), len(config.stage_tables))
+    # the [wind] file's members or hours drawn: their candidates, and the nominal member
+    config, dispersion = resolve_weather(config, dispersion, str(config_path))
     model = load_model(config)
     range_areas(config)  # its files read and checked before any flight (exit 2)
     inputs = input_digests(config)  # what the model read, for --resume to check
-    dispersion = parse_dispersion(config.dispersion, str(config_path), len(model.stages))
     plan = build_plan(model)
     if solver == "compiled":
         compile_kernel(config)

@@ -29,12 +29,14 @@ from rtraj_cli.campaign.schema import (  # noqa: F401 - re-exported: the names c
     result_columns,
     samples_schema,
 )
+from rtraj_cli.campaign.weather import sample_profile
 from rtraj_cli.errors import FlightError, InputError
 from rtraj_cli.flight.simulate import simulate
-from rtraj_cli.io.model_inputs import load_model
+from rtraj_cli.io.model_inputs import load_model, read_inputs
 from rtraj_cli.vehicle.config_files import validate_config
 from rtraj_cli.vehicle.dispersion import apply_sample, draw_sample
 from rtraj_cli.vehicle.failures import failure_label
+from rtraj_cli.vehicle.model import build_model
 
 
 def compile_kernel(config) -> None:
@@ -108,7 +110,8 @@ def run_sample(campaign: Campaign, index: int) -> SampleResult:
         config = validate_config(
             apply_sample(campaign.raw, values, stochastic_seed), "sampled configuration"
         )
-        model = load_model(config)
+        # a drawn member or hour: its profile, of the campaign's read once (campaign.weather)
+        model = build_model(config, read_inputs(config, weather=sample_profile(campaign, config)))
         with _time_limit(campaign.flight_timeout):
             results = _fly(model, campaign)
     except InputError as error:

@@ -162,6 +162,11 @@ def campaign_statistics(table: pa.Table, campaign: Campaign) -> dict:
 
     inputs = {}
     for path, distribution in campaign.dispersion.entries:
+        if path in campaign.dispersion.weather:  # a member or an hour: what was drawn
+            from rtraj_cli.campaign.weather import weather_inputs
+
+            inputs[path] = weather_inputs(distribution, campaign.nominal[path], table.column(path).to_pylist())
+            continue
         sampled = describe(_column(table, path))
         inputs[path] = {
             "distribution": distribution.describe(),

@@ -32,6 +32,11 @@ def wind(
         typer.Option("--to", help="Highest altitude above the site of the ladder [m] [default: the profile's top, or 10 km]."),
     ] = None,
     csv: Annotated[Path | None, typer.Option("--csv", help="Also write the profile as a CSV file.")] = None,
+    members: Annotated[
+        bool,
+        typer.Option("--members", help="Show an ensemble file's spread at the [wind] time: the members' mean and "
+                     "min-max of the east and north wind, and of the speed, per altitude."),
+    ] = False,
 ):
     """The wind and atmosphere profile the flight will use (after reading its [wind] file)."""
     from rtraj_cli.cli.atmosphere import ladder, show_table
@@ -61,15 +66,21 @@ def wind(
         altitudes = ladder(0.0, last, step, ("the site", "--to", "--step"))
     else:
         altitudes = profile_altitudes(weather)
-    rows = profile_rows(weather, altitudes, site.elevation, site.radius, site.temperature_offset, site.x_heading)
+    columns = PROFILE_COLUMNS
+    if members:
+        rows, columns, spread_of = _spread(cfg, model, altitudes)
+    else:
+        rows = profile_rows(weather, altitudes, site.elevation, site.radius, site.temperature_offset, site.x_heading)
     if csv is not None:
-        header = ",".join(name for name, _ in PROFILE_COLUMNS)
+        header = ",".join(name for name, _ in columns)
         text = header + "\n" + "".join(",".join(repr(float(v)) for v in row) + "\n" for row in rows)
         write_atomic(csv, lambda p: p.write_text(text))
     heading = math.degrees(site.x_heading)
     title = f"Wind: {weather.source}" + (f" ({weather.description})" if weather.description else "")
+    if members:
+        title = f"Wind: {weather.source}, the spread of {spread_of}"
     table = Table(title=title, title_justify="left")
-    for _, label in PROFILE_COLUMNS:
+    for _, label in columns:
         table.add_column(label, justify="right")
     for row in rows:
         table.add_row(*(f"{v:.6g}" for v in row))
@@ -86,6 +97,29 @@ def wind(
         say(f"  {note}")
     if csv is not None:
         say(f"{len(rows)} altitudes written to {csv}")
+
+
+def _spread(cfg, model, altitudes):
+    """Return the ensemble's spread rows at altitudes (SPREAD_COLUMNS), the columns and the
+    members in words; exit 2 for a wind without an ensemble file."""
+    from rtraj_cli.io.reanalysis_series import file_members_and_times, series_profiles
+    from rtraj_cli.vehicle.sections import parse_utc
+    from rtraj_cli.vehicle.weather import SPREAD_COLUMNS, build_weather, ensemble_spread
+    from rtraj_cli.vehicle.weather_draws import members_text
+
+    wind, site_cfg, site = cfg.wind, cfg.launch_site, model.site
+    if wind.model != "reanalysis":
+        raise InputError(f"--members: shows an ensemble file's members; the wind model is {wind.model!r}, not 'reanalysis'")
+    numbers, _ = file_members_and_times(wind.file)
+    if numbers is None:
+        raise InputError(f"--members: {wind.file} holds no ensemble members (no 'number')")
+    keys = tuple((parse_utc(wind.time), member) for member in numbers)
+    profiles = series_profiles(str(wind.file), keys, site_cfg.latitude_deg, site_cfg.longitude_deg,
+                               f"members {members_text(numbers)} at {wind.time}")  # fmt: skip
+    weathers = [build_weather(wind, site.elevation, site_cfg.latitude_deg, site_cfg.longitude_deg,
+                              site_cfg.x_heading_deg, site.radius, profile=profiles[key]) for key in keys]  # fmt: skip
+    rows = ensemble_spread(weathers, altitudes, site.elevation, site.radius, site.temperature_offset, site.x_heading)
+    return rows, SPREAD_COLUMNS, f"{len(numbers)} members ({members_text(numbers)}) at {parse_utc(wind.time):%Y-%m-%d %H:%M} UTC"
 
 
 def register(app: typer.Typer) -> None:

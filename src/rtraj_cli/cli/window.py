@@ -91,6 +91,9 @@ def window(
     if (target is not None or target_xy is not None) and not aim:
         raise InputError("--target and --target-xy are the aim's target: give --aim with them")
     cfg = load_config(config, settings)
+    if samples is not None and "wind.time" in cfg.dispersion:  # each hour's campaign flies that hour
+        raise InputError(f'{config}: [dispersion] "wind.time" draws the launch hour; rtraj window flies each '
+                         "hour of the window in turn: leave it out of the window's campaigns (-n)")  # fmt: skip
     wind_file = _wind_file(cfg, config)
     hours = window_times(first, last, interval, reanalysis_times(wind_file), wind_file)
     point = target_point(cfg, target, target_xy, str(config)) if aim else None

@@ -20,6 +20,7 @@ import numpy as np
 from rtraj_cli.errors import InputError
 from rtraj_cli.io import weather_checks as checks
 from rtraj_cli.physics.gravity import earth_radius
+from rtraj_cli.vehicle.weather_draws import members_text
 from rtraj_cli.vehicle.weather_profile import WeatherProfile
 
 STANDARD_GRAVITY = 9.80665
@@ -100,18 +101,6 @@ def choose_time(times: list[datetime], wanted: datetime, source: str) -> int:
             "(no interpolation in time: give one of its hours)"
         )
     return matches[0]
-
-
-def members_text(members: list[int]) -> str:
-    """Return ensemble members in words: '0 to 9' when they run on, else '0, 3, 5'.
-
-    >>> members_text([0, 1, 2, 3]), members_text([5]), members_text([0, 3, 5])
-    ('0 to 3', '5', '0, 3, 5')
-    """
-    ordered = sorted(members)
-    if len(ordered) > 2 and ordered == list(range(ordered[0], ordered[-1] + 1)):
-        return f"{ordered[0]} to {ordered[-1]}"
-    return ", ".join(str(m) for m in ordered)
 
 
 def choose_member(members: list[int] | None, member: int | None, source: str) -> int | None:

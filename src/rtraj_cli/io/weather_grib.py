@@ -28,6 +28,7 @@ import numpy as np
 
 from rtraj_cli.errors import InputError
 from rtraj_cli.io import weather_checks as checks
+from rtraj_cli.io.file_cache import read_once
 from rtraj_cli.io.reanalysis_site import (
     STANDARD_GRAVITY,
     SiteColumns,
@@ -123,7 +124,13 @@ def _header(eccodes, handle, k: int, source: str, names: set[str], units_seen: d
 
 
 def _headers(path: Path, source: str) -> tuple[list[_Message], set[str]]:
-    """Return the headers of the messages the reader uses and the names of all the file's fields."""
+    """Return the headers of the messages the reader uses and the names of all the file's fields,
+    read once per file version (a campaign asks for its members, then their columns, then
+    the nominal flight's: about a millisecond a message each time)."""
+    return read_once(_read_headers, str(path), source)
+
+
+def _read_headers(path: str, source: str) -> tuple[list[_Message], set[str]]:
     eccodes = _eccodes(source)
     messages, names, units_seen = [], set(), {}
     try:
@@ -211,6 +218,12 @@ def read_grib_columns(
 
     The arguments are `weather_reanalysis.read_reanalysis`'s; winds : whether u and v must be there.
     """
+    return read_grib_series(path, ((time, member),), latitude, longitude, winds)[0]
+
+
+def read_grib_series(path: Path, keys, latitude: float, longitude: float, winds: bool = True) -> list[SiteColumns]:
+    """Return the columns at the site of a GRIB file at each (valid time, member) of keys:
+    the headers read once, then every message of those times and members in one pass."""
     source = str(path)
     messages, names = _headers(path, source)
     held = {m.field for m in messages}
@@ -218,9 +231,27 @@ def read_grib_columns(
         if (winds or field == "z") and field not in held and not (field == "z" and "gh" in held):
             raise InputError(f"{source}: no {what} on pressure levels (typeOfLevel isobaricInhPa); "
                              f"the file holds {', '.join(sorted(names))}")  # fmt: skip
-    wanted = time.astimezone(UTC)
-    times = sorted({m.valid for m in messages})
-    at_time = [m for m in messages if m.valid == times[choose_time(times, wanted, source)]]
+    by_time: dict[datetime, list[_Message]] = {}
+    for m in messages:
+        by_time.setdefault(m.valid, []).append(m)
+    selections = [_chosen(by_time, held, time.astimezone(UTC), member, source) for time, member in keys]
+    values, grid = _site_values(path, source, [m for chosen, *_ in selections for m in chosen], latitude, longitude)
+    columns, start = [], 0
+    for (chosen, numbers, index), (time, member) in zip(selections, keys):
+        columns.append(_site_columns(chosen, values[start : start + len(chosen)], time.astimezone(UTC), numbers,
+                                     index, member, grid))  # fmt: skip
+        start += len(chosen)
+    return columns
+
+
+def _chosen(by_time: dict[datetime, list[_Message]], held: set[str], wanted: datetime, member: int | None,
+            source: str):  # fmt: skip
+    """Return the messages of one valid time and member, the file's members (None: none)
+    and the index of the one chosen; by_time : the messages by valid time."""
+    at_time = by_time.get(wanted)
+    if at_time is None:
+        times = sorted(by_time)
+        at_time = by_time[times[choose_time(times, wanted, source)]]
     numbers = sorted({m.member for m in at_time if m.member is not None}) or None
     index = choose_member(numbers, member, source)
     chosen = [m for m in at_time if index is None or m.member == numbers[index]]
@@ -232,7 +263,11 @@ def read_grib_columns(
             raise InputError(f"{source}: holds two {m.field} fields at {m.pressure / 100:g} hPa valid at "
                              f"{wanted:%Y-%m-%d %H:%M} UTC (from different runs or steps); keep one")  # fmt: skip
         seen.add((m.field, m.pressure))
-    values, grid = _site_values(path, source, chosen, latitude, longitude)
+    return chosen, numbers, index
+
+
+def _site_columns(chosen: list[_Message], values: list[float], wanted: datetime, numbers, index, member, grid: str):
+    """Return the SiteColumns of one valid time and member's messages and their values at the site."""
     pressure = np.array(sorted({m.pressure for m in chosen if m.field in ("z", "gh")}, reverse=True))
     columns = {}
     for m, value in zip(chosen, values):

@@ -227,15 +227,16 @@ def _column(
     nc: _File,
     name: str,
     dims: dict[str, str],
-    picked: dict[str, int],
+    picked: dict[str, int | slice],
     cells: tuple[tuple[int, int, float], tuple[int, int, float]],
     source: str,
 ) -> np.ndarray:
     """Return a variable's values on the levels, interpolated bilinearly to the site.
 
     dims : the level, latitude and longitude dimensions' names; picked : the index taken
-    of other dimensions (the time's, the members' 'number'); cells : (i0, i1, weight of
-    i1) in latitude, then the same in longitude.
+    of other dimensions (the time's, the members' 'number'), or a slice of them (their axes
+    then come first, in picked's order: a campaign's weather draws read every time at once);
+    cells : (i0, i1, weight of i1) in latitude, then the same in longitude.
     """
     var_dims = nc.dims(name)
     expected = [*picked, dims["level"], dims["latitude"], dims["longitude"]]
@@ -262,15 +263,16 @@ def _column(
                 f"only ({', '.join(expected)}); keep one {dim} in the download"
             )
     block = _decoded(nc, name, tuple(index))
-    kept = [d for d in var_dims if d in (dims["level"], dims["latitude"], dims["longitude"])]
-    block = np.transpose(block, [kept.index(dims[k]) for k in ("level", "latitude", "longitude")])
+    axes = [d for d in picked if isinstance(picked[d], slice)] + [dims[k] for k in ("level", "latitude", "longitude")]
+    kept = [d for d in var_dims if d in axes]
+    block = np.transpose(block, [kept.index(d) for d in axes])
     a0, a1 = i0 - min(i0, i1), i1 - min(i0, i1)
     b0, b1 = j0 - min(j0, j1), j1 - min(j0, j1)
     return (
-        (1 - wi) * (1 - wj) * block[:, a0, b0]
-        + (1 - wi) * wj * block[:, a0, b1]
-        + wi * (1 - wj) * block[:, a1, b0]
-        + wi * wj * block[:, a1, b1]
+        (1 - wi) * (1 - wj) * block[..., a0, b0]
+        + (1 - wi) * wj * block[..., a0, b1]
+        + wi * (1 - wj) * block[..., a1, b0]
+        + wi * wj * block[..., a1, b1]
     )
 
 
@@ -309,10 +311,9 @@ def _members(nc: _File, source: str) -> tuple[str | None, list[int] | None]:
     return ("number" if dimension else None), [int(v) for v in values]
 
 
-def _profile(
-    nc: _File, source: str, time: datetime, latitude: float, longitude: float, member: int | None, winds: bool
-) -> SiteColumns:
-    """Return the columns of a NetCDF file at the site, at one time and member."""
+def _layout(nc: _File, source: str, winds: bool) -> tuple[dict[str, str], list[str], np.ndarray, np.ndarray, np.ndarray]:
+    """Return a NetCDF file's dimensions by role, its fields (of z, t, u, v), its latitudes
+    and longitudes [deg] and its levels' pressures [Pa], each checked."""
     dims = {role: _find(nc, source, role) for role in _DIMENSIONS}
     for name in ("z", "u", "v") if winds else ("z",):
         if name not in nc.names:
@@ -323,23 +324,10 @@ def _profile(
     names = [n for n in ("z", "t", "u", "v") if n in nc.names]
     for name in names:
         _check_units(nc, name, source)
-
-    wanted = time.astimezone(UTC)
-    at_time = choose_time(_times(nc, dims["time"], source), wanted, source)
-    member_dimension, members = _members(nc, source)
-    at_member = choose_member(members, member, source)
-    picked = {}
-    if (time_dimension := _time_dimension(nc, dims["time"], source)) is not None:
-        picked[time_dimension] = at_time
-    if member_dimension is not None:
-        picked[member_dimension] = at_member
-
     lat = np.asarray(nc.read(dims["latitude"]), dtype=float).reshape(-1)
     lon = np.asarray(nc.read(dims["longitude"]), dtype=float).reshape(-1)
     if not (np.isfinite(lat).all() and np.isfinite(lon).all()):
         raise InputError(f"{source}: {dims['latitude']!r} and {dims['longitude']!r} must hold finite numbers of degrees")
-    cells = site_cells(lat, lon, latitude, longitude, source)
-    columns = {n: _column(nc, n, dims, picked, cells, source) for n in names}
     level = np.asarray(nc.read(dims["level"]), dtype=float).reshape(-1)
     level_units = _attr_text(nc, dims["level"], "units", "hPa").strip().lower()
     if level_units not in _LEVEL_UNITS:
@@ -352,6 +340,25 @@ def _profile(
     if bad is not None:
         raise InputError(f"{source}: variable {dims['level']!r} holds {level[bad]:g} {level_units} at index {bad}: "
                          f"a pressure level {checks.pressure_problem(pressure[bad])}")  # fmt: skip
+    return dims, names, lat, lon, pressure
+
+
+def _profile(
+    nc: _File, source: str, time: datetime, latitude: float, longitude: float, member: int | None, winds: bool
+) -> SiteColumns:
+    """Return the columns of a NetCDF file at the site, at one time and member."""
+    dims, names, lat, lon, pressure = _layout(nc, source, winds)
+    wanted = time.astimezone(UTC)
+    at_time = choose_time(_times(nc, dims["time"], source), wanted, source)
+    member_dimension, members = _members(nc, source)
+    at_member = choose_member(members, member, source)
+    picked = {}
+    if (time_dimension := _time_dimension(nc, dims["time"], source)) is not None:
+        picked[time_dimension] = at_time
+    if member_dimension is not None:
+        picked[member_dimension] = at_member
+    cells = site_cells(lat, lon, latitude, longitude, source)
+    columns = {n: _column(nc, n, dims, picked, cells, source) for n in names}
     return SiteColumns("ERA5", wanted, shown_member(members, at_member, member), pressure, columns,
                        grid_words(lat, lon, cells))
 

@@ -11,7 +11,9 @@ and gives it a distribution::
 Sample i of a campaign with seed S draws every random number it needs from
 ``numpy.random.default_rng([S, i])``: first the seed of its stochastic force, then one
 number per dispersed key in the keys' sorted order. A sample therefore depends only on
-(S, i), never on how many workers ran the campaign or in which order.
+(S, i), never on how many workers ran the campaign or in which order. The [wind] file's
+member and launch hour are drawn the same way (``"wind.member"``, ``"wind.time"``:
+`rtraj_cli.vehicle.weather_draws`).
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ from rtraj_cli.errors import InputError
 from rtraj_cli.physics.atmosphere import air_properties
 from rtraj_cli.physics.gravity import earth_radius
 from rtraj_cli.vehicle.config import SECTIONS, STAGE_PATH, Config
+from rtraj_cli.vehicle.seeding import pcg64_states
+from rtraj_cli.vehicle.weather_draws import WEATHER_KEYS, WeatherDraw, parse_weather_draw
 
 STAGE_NUMBER = re.compile(r"stage([1-9])\.")  # the stage a dispersible key belongs to
 
@@ -118,13 +122,19 @@ class Distribution(BaseModel):
 
 @dataclass(frozen=True)
 class Dispersion:
-    """A validated [dispersion] table: (path, distribution) pairs sorted by path."""
+    """A validated [dispersion] table: (path, distribution) pairs sorted by path (a
+    weather key's distribution a `WeatherDraw`)."""
 
-    entries: tuple[tuple[str, Distribution], ...]
+    entries: tuple[tuple[str, Distribution | WeatherDraw], ...]
 
     @property
     def paths(self) -> list[str]:
         return [path for path, _ in self.entries]
+
+    @property
+    def weather(self) -> dict[str, WeatherDraw]:
+        """Return the weather keys' draws, by path."""
+        return {path: d for path, d in self.entries if isinstance(d, WeatherDraw)}
 
 
 def _unit_variant(path: str) -> str | None:
@@ -178,6 +188,9 @@ def parse_dispersion(table: dict[str, Any], source: str = "configuration",
     allowed = set(_of_stages(dispersible_keys(), stage_count))
     entries = []
     for path, spec in table.items():
+        if path in WEATHER_KEYS:
+            entries.append((path, parse_weather_draw(path, spec, source)))
+            continue
         if path not in allowed:
             raise InputError(_path_error(path, source, stage_count))
         if not isinstance(spec, dict):
@@ -209,6 +222,9 @@ def nominal_values(config: Config, dispersion: Dispersion) -> dict[str, float]:
     """
     values = {}
     for path in dispersion.paths:
+        if path in WEATHER_KEYS:  # the configured member or hour (None: the file's only member)
+            values[path] = getattr(config.wind, path.removeprefix("wind."))
+            continue
         section_name, _, key = path.partition(".")
         table = _table(config, section_name, path)
         if key.startswith("aerodynamics."):
@@ -270,7 +286,7 @@ def draw_samples(
     is one standard_normal call (the same ziggurat draws, in order), a run of uniforms one
     random call (uniform(low, high) is low + (high - low) times the same double). Each
     sample's generator is `default_rng([seed, i])`'s PCG64 state, worked out for the whole
-    chunk at once (`_pcg64_states`) and set into one reused generator.
+    chunk at once (`vehicle.seeding.pcg64_states`) and set into one reused generator.
     """
     runs = []  # (first key, end, normal?)
     for j, (_, distribution) in enumerate(dispersion.entries):
@@ -280,6 +296,7 @@ def draw_samples(
         else:
             runs.append([j, j + 1, normal])
     entries = [distribution for _, distribution in dispersion.entries]
+    weather = [(j, d) for j, d in enumerate(entries) if isinstance(d, WeatherDraw)]
     centre = np.array([
         (nominal[path] if d.mean is None else d.mean) if d.normal is not None else d.uniform[0]
         for path, d in dispersion.entries
@@ -290,7 +307,7 @@ def draw_samples(
     draws = np.empty((len(indices), len(entries)))
     bit_generator = np.random.PCG64()
     shared = np.random.Generator(bit_generator)
-    for row, (index, state) in enumerate(zip(indices, _pcg64_states(seed, indices))):
+    for row, (index, state) in enumerate(zip(indices, pcg64_states(seed, indices))):
         if state is None:
             rng = np.random.default_rng([seed, index])
         else:
@@ -299,85 +316,10 @@ def draw_samples(
         seeds.append(int(rng.integers(STOCHASTIC_SEED_BOUND)))
         for first, end, normal in runs:
             draws[row, first:end] = rng.standard_normal(end - first) if normal else rng.random(end - first)
-    return seeds, centre + spread * draws
-
-
-# numpy's SeedSequence (NEP 19; numpy.random.bit_generator) and PCG64's seeding from it
-_INIT_A, _MULT_A, _INIT_B, _MULT_B = 0x43B0D7E5, 0x931E8875, 0x8B51F9DD, 0x58F38DED
-_MIX_L, _MIX_R = 0xCA01F9DD, 0x4973F715
-_POOL_SIZE = 4
-_PCG_MULTIPLIER = (2549297995355413924 << 64) + 4865540595714422341
-_MASK_128 = (1 << 128) - 1
-
-
-def _words(value: int) -> list[int]:
-    """Return an integer's 32-bit words, least significant first ([0] for 0), as SeedSequence takes it."""
-    words = []
-    while value:
-        words.append(value & 0xFFFFFFFF)
-        value >>= 32
-    return words or [0]
-
-
-def _pcg64_states(seed: int, indices: list[int], extra: tuple[int, ...] = ()) -> list[dict | None]:
-    """Return the bit-generator state of `default_rng([seed, i, *extra])` for each i (None: work
-    it out the slow way, for an index of more than 32 bits); extra: 32-bit words (vehicle.failures).
-
-    SeedSequence([seed, i]) hashes the integers' 32-bit words into a pool of four and draws
-    PCG64's 128-bit state and increment from it: the same uint32 arithmetic here, on the
-    chunk's arrays at once, 1 us a sample against 12 us for a generator made per sample.
-    The first sample is checked against numpy's own (should numpy ever change its seeding,
-    every sample takes the slow way, with the same results).
-    """
-    index = np.asarray(indices, dtype=np.uint64)
-    if not len(index) or index.max() >= 2**32 or seed < 0:
-        return [None] * len(index)
-    n = len(index)
-    if any(not 0 <= word < 2**32 for word in extra):
-        return [None] * len(index)
-    entropy = [np.full(n, word, dtype=np.uint32) for word in _words(seed)] + [index.astype(np.uint32)]
-    entropy += [np.full(n, word, dtype=np.uint32) for word in extra]
-    hash_const = _INIT_A
-
-    def hashmix(value):
-        nonlocal hash_const
-        value = value ^ np.uint32(hash_const)
-        hash_const = (hash_const * _MULT_A) & 0xFFFFFFFF
-        value = value * np.uint32(hash_const)
-        return value ^ (value >> np.uint32(16))
-
-    def mix(x, y):
-        result = np.uint32(_MIX_L) * x - np.uint32(_MIX_R) * y
-        return result ^ (result >> np.uint32(16))
-
-    with np.errstate(over="ignore"):
-        zeros = np.zeros(n, dtype=np.uint32)
-        pool = [hashmix(entropy[i] if i < len(entropy) else zeros) for i in range(_POOL_SIZE)]
-        for source in range(_POOL_SIZE):
-            for target in range(_POOL_SIZE):
-                if source != target:
-                    pool[target] = mix(pool[target], hashmix(pool[source]))
-        for source in range(_POOL_SIZE, len(entropy)):
-            for target in range(_POOL_SIZE):
-                pool[target] = mix(pool[target], hashmix(entropy[source]))
-        hash_const = _INIT_B
-        words = []
-        for k in range(8):  # generate_state(4, np.uint64)
-            value = pool[k % _POOL_SIZE] ^ np.uint32(hash_const)
-            hash_const = (hash_const * _MULT_B) & 0xFFFFFFFF
-            value = value * np.uint32(hash_const)
-            words.append(value ^ (value >> np.uint32(16)))
-    seeds = np.stack(words, axis=1).astype("<u4").view("<u8").astype(np.uint64)
-    states = []
-    for high, low, inc_high, inc_low in seeds.tolist():  # pcg64_set_seed
-        increment = ((((inc_high << 64) | inc_low) << 1) | 1) & _MASK_128
-        state = (increment + ((high << 64) | low)) & _MASK_128
-        state = (state * _PCG_MULTIPLIER + increment) & _MASK_128
-        states.append({"bit_generator": "PCG64", "state": {"state": state, "inc": increment},
-                       "has_uint32": 0, "uinteger": 0})  # fmt: skip
-    if states[0]["state"] != np.random.PCG64(np.random.SeedSequence([seed, int(index[0]), *extra])).state["state"]:
-        return [None] * n
-    return states
+    values = centre + spread * draws
+    for j, draw in weather:  # u in [0, 1): the candidate it takes, as a float
+        values[:, j] = draw.numbers(values[:, j])
+    return seeds, values
 
 
 def apply_sample(raw: dict, values: dict[str, float], stochastic_seed: int) -> dict:
@@ -428,6 +370,8 @@ def check_samples_valid(raw: dict, dispersion: Dispersion, nominal: dict[str, fl
     from rtraj_cli.vehicle.config_files import validate_config
 
     for path, distribution in dispersion.entries:
+        if isinstance(distribution, WeatherDraw):
+            continue  # its candidates are the file's own (WeatherDraw.resolve)
         if distribution.normal is not None:
             if distribution.mean is None:
                 continue  # about the nominal value, which is valid

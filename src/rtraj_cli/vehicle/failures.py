@@ -91,7 +91,7 @@ def draw_chunk_failures(failures: dict[str, float], seed: int, indices: list[int
     """Return `draw_failures` of each of a chunk's samples: the same draws from the same
     streams, each sample's generator state worked out for the chunk at once (as the
     dispersions' are, `dispersion.draw_samples`)."""
-    from rtraj_cli.vehicle.dispersion import _pcg64_states
+    from rtraj_cli.vehicle.seeding import pcg64_states
 
     modes = sorted(mode for mode, probability in failures.items() if probability > 0.0)
     if not modes:
@@ -100,7 +100,7 @@ def draw_chunk_failures(failures: dict[str, float], seed: int, indices: list[int
     bit_generator = np.random.PCG64()
     shared = np.random.Generator(bit_generator)
     drawn = []
-    for index, state in zip(indices, _pcg64_states(seed, list(indices), (STREAM,))):
+    for index, state in zip(indices, pcg64_states(seed, list(indices), (STREAM,))):
         if state is None:
             rng = np.random.default_rng([seed, index, STREAM])
         else:

@@ -187,3 +187,24 @@ def profile_rows(weather: Weather, altitudes, elevation: float, radius: float, t
         rows.append((z, elevation + z, wx, wy, east, north, math.hypot(wx, wy), blowing_from(east, north),
                      air.T, air.p, air.rho, air.c))  # fmt: skip
     return rows
+
+
+SPREAD_COLUMNS = (
+    ("z_m", "altitude above the site [m]"), ("east_mean_m_s", "east mean [m/s]"),
+    ("east_min_m_s", "east min"), ("east_max_m_s", "east max"), ("north_mean_m_s", "north mean [m/s]"),
+    ("north_min_m_s", "north min"), ("north_max_m_s", "north max"), ("speed_min_m_s", "speed min [m/s]"),
+    ("speed_max_m_s", "speed max"),
+)  # fmt: skip
+
+
+def ensemble_spread(weathers: list[Weather], altitudes, elevation: float, radius: float, temperature_offset: float,
+                    x_heading: float) -> list[tuple[float, ...]]:  # fmt: skip
+    """Return an ensemble's wind at altitudes above the site, SPREAD_COLUMNS: the members'
+    mean and extremes of the east and north components, and the extremes of the speed
+    (each member's wind as its flight meets it, `profile_rows`)."""
+    members = np.array([profile_rows(w, altitudes, elevation, radius, temperature_offset, x_heading)
+                        for w in weathers])  # fmt: skip
+    east, north, speed = members[:, :, 4], members[:, :, 5], members[:, :, 6]
+    return [(float(z), float(east[:, k].mean()), float(east[:, k].min()), float(east[:, k].max()),
+             float(north[:, k].mean()), float(north[:, k].min()), float(north[:, k].max()),
+             float(speed[:, k].min()), float(speed[:, k].max())) for k, z in enumerate(altitudes)]  # fmt: skip
