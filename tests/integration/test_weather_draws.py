@@ -216,3 +216,13 @@ def test_rtraj_wind_members_shows_the_ensemble_spread(tmp_path):
             assert values["speed_max_m_s"] / values["speed_min_m_s"] == pytest.approx(3.4, rel=1e-4)
     line = runner.invoke(app, ["wind", str(BELLA_LUI / "bella_lui.toml"), "--members"])
     assert line.exit_code == 2 and "holds no ensemble members" in line.output
+
+
+@pytest.mark.slow  # some 10 s: the slow tier
+def test_an_ensemble_campaign_killed_and_resumed_gives_one_runs_files(tmp_path):
+    """kill -9 after two part files on one worker, then --resume on two: samples.parquet and
+    dispersion.json byte for byte those of an uninterrupted run (the members drawn per sample)."""
+    from tests.integration.test_batch_campaign import kill_resume_and_compare
+
+    raw = bella_lui(ENSEMBLE, {**OTHERS, "wind.member": {"members": "all"}}, time="2020-02-22T13:00:00Z")
+    kill_resume_and_compare(write_config(tmp_path, raw, "ensemble.toml"), tmp_path)
