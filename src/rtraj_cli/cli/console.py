@@ -178,3 +178,23 @@ def warm_up_kernel(model) -> None:
     ensure_compiled()
     with contextlib.suppress(FlightError):  # the flight's failure is the command's business
         simulate(model, "compiled", trajectory=False)
+
+
+def solver_choice(solver: str, quiet: bool, what: str) -> str:
+    """Return the engine of `--solver auto|compiled|reference`: auto is compiled where numba is
+    installed, else reference with a warning naming `what` flies there (montecarlo, fit)."""
+    from rtraj_cli.errors import InputError
+
+    if solver not in ("auto", "compiled", "reference"):
+        raise InputError(f"--solver: must be auto, compiled or reference, got {solver!r}")
+    if solver == "reference":
+        return solver
+    from rtraj_cli.flight import kernel
+
+    if kernel.numba is None:
+        if solver == "compiled":
+            raise InputError(kernel.NUMBA_MISSING)
+        if not quiet:
+            warn(f"numba is not installed: {what} flies on the reference solver (pip install 'rtraj[fast]')")
+        return "reference"
+    return "compiled"

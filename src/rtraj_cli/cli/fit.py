@@ -16,7 +16,7 @@ from typing import Annotated
 
 import typer
 
-from rtraj_cli.cli.console import reports_errors, say, warn
+from rtraj_cli.cli.console import reports_errors, say, solver_choice, warn
 from rtraj_cli.errors import InputError
 
 VARY_HELP = ("The numeric keys to fit, KEY[,KEY...], by their dotted paths (stage1.drag_scale, "
@@ -42,21 +42,13 @@ def _check_write(write: Path | None, force: bool, config: Path, log: Path) -> No
 
 
 def _solver(solver: str, quiet: bool) -> str:
-    """Return the engine the fit flies: compiled where numba is installed for auto."""
-    if solver not in ("auto", "compiled", "reference"):
-        raise InputError(f"--solver: must be auto, compiled or reference, got {solver!r}")
-    if solver == "reference":
-        return solver
-    from rtraj_cli.flight import kernel
+    """Return the engine the fit flies (compiled where numba is installed for auto), its kernel loaded."""
+    engine = solver_choice(solver, quiet, "the fit")
+    if engine == "compiled":
+        from rtraj_cli.flight import kernel
 
-    if kernel.numba is None:
-        if solver == "compiled":
-            raise InputError(kernel.NUMBA_MISSING)
-        if not quiet:
-            warn("numba is not installed: the fit flies on the reference solver (pip install 'rtraj[fast]')")
-        return "reference"
-    kernel.ensure_compiled()
-    return "compiled"
+        kernel.ensure_compiled()
+    return engine
 
 
 @reports_errors

@@ -17,7 +17,7 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from rtraj_cli.cli.console import reports_errors, say, stderr, stdout, warn
+from rtraj_cli.cli.console import reports_errors, say, solver_choice, stderr, stdout, warn
 from rtraj_cli.cli.report import REPORT_HELP, report_after_run
 from rtraj_cli.errors import FlightError, InputError
 
@@ -299,20 +299,8 @@ def check_campaign_options(
 
 
 def _solver_path(solver: str, quiet: bool) -> str:
-    """Return the solver path of a campaign, compiling the kernel here, once, before any worker starts."""
-    if solver not in ("auto", "compiled", "reference"):
-        raise InputError(f"--solver: must be auto, compiled or reference, got {solver!r}")
-    if solver == "reference":
-        return solver
-    from rtraj_cli.flight import kernel
-
-    if kernel.numba is None:
-        if solver == "compiled":
-            raise InputError(kernel.NUMBA_MISSING)
-        if not quiet:
-            warn("numba is not installed: the campaign flies on the reference solver (pip install 'rtraj[fast]')")
-        return "reference"
-    return "compiled"
+    """Return the solver path of a campaign (its kernel is compiled later, once, before any worker starts)."""
+    return solver_choice(solver, quiet, "the campaign")
 
 
 def _no_flight(statistics: dict, target: Path) -> FlightError:
