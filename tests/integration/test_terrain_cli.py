@@ -86,3 +86,31 @@ def test_campaign_lands_its_samples_on_the_terrain(tmp_path):
     assert (flat["stage1_impact_terrain_m"] == 1401.0).all()
     for column in ("landing_x_m", "landing_y_m", "flight_time_s", "stage1_impact_x_m", "stage1_impact_time_s"):
         np.testing.assert_allclose(flat[column], plain[column], rtol=1e-9, err_msg=column)
+
+
+def test_a_campaigns_map_puts_each_landing_on_the_terrain(tmp_path):
+    """rtraj export of a campaign over a DEM: each sample's landing mark is at the terrain's
+    height there (samples.parquet's landing_terrain_m), not at the pad's."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    from tests.conftest import invoke, spaceport_raw, write_config
+    from tests.dem_files import grid, write_netcdf
+
+    lat, lon = grid(32.9903, -106.975, 1.0, 0.02)
+    raw = spaceport_raw()
+    tilted = np.broadcast_to(1401.0 + 800.0 * (lon - lon.min()), (len(lat), len(lon)))  # 800 m a degree east
+    raw["launch_site"]["terrain"] = str(write_netcdf(tmp_path / "tilted.nc", lat, lon, tilted))
+    raw["dispersion"] = {"stage1.drag_scale": {"normal": 0.02}}
+    out = tmp_path / "mc"
+    assert invoke("montecarlo", write_config(tmp_path, raw), "-n", 4, "--solver", "compiled", "--workers", 1, "-q",
+                  "-o", out).exit_code == 0
+    assert invoke("export", out, "-f", "geojson", "-o", tmp_path / "map.geojson").exit_code == 0
+    terrain = dict(zip(*(pq.read_table(out / "samples.parquet").column(c).to_pylist()
+                         for c in ("sample", "landing_terrain_m"))))
+    marks = [f for f in json.loads((tmp_path / "map.geojson").read_text())["features"]
+             if f["properties"]["kind"] == "sample landing"]
+    assert len(marks) == 4 and len(set(terrain.values())) > 1  # a tilted ground: the heights differ
+    for mark in marks:
+        assert mark["geometry"]["coordinates"][2] == pytest.approx(terrain[mark["properties"]["sample"]], abs=1e-3)

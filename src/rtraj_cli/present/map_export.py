@@ -210,7 +210,7 @@ def campaign_content(directory: str | Path) -> MapContent:
         points = _ok_points(samples, x_name, y_name)
         if points:
             ids, x, y = (np.array(v) for v in zip(*points))
-            lat, lon, alt = to_geodetic(site, x, y, np.zeros_like(x))
+            lat, lon, alt = to_geodetic(site, x, y, map_range.ground_z(samples, x_name, ids, site.elevation_m))
             for i in range(len(ids)):
                 properties = {"sample": int(ids[i]), "body": body, "x_m": float(x[i]), "y_m": float(y[i])}
                 content.marks.append(Mark(f"sample {ids[i]}", f"sample {kind}", body, float(lon[i]), float(lat[i]),

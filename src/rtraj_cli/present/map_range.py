@@ -102,3 +102,14 @@ def add_kml(kml, content, colour_of) -> None:
             polygon.tessellate = 1
             polygon.description = f"[range] {area.kind.replace('_', ' ')} from {area.path}"
             polygon.style = style
+
+
+def ground_z(samples, x_name: str, ids: np.ndarray, elevation_m: float) -> np.ndarray:
+    """Return the height [m above the site] of each sample's landing or impact point: the terrain's
+    (samples.parquet's `landing_terrain_m`, `stageK_impact_terrain_m`) where the campaign flew one,
+    else the pad's level (0)."""
+    name = x_name.replace("_x_m", "_terrain_m")
+    if name not in samples.column_names:
+        return np.zeros(len(ids))
+    height = dict(zip(samples.column("sample").to_pylist(), samples.column(name).to_pylist()))
+    return np.array([0.0 if height.get(int(i)) is None else height[int(i)] - elevation_m for i in ids])
