@@ -19,6 +19,7 @@ file is read.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -62,6 +63,17 @@ class _Message:
     run: datetime  # the analysis or forecast's start, UTC
     member: int | None  # the ensemble member, or None where the message has none
     edition: int
+
+
+@contextlib.contextmanager
+def _damaged(source: str):
+    """Turn what ecCodes raises on a damaged file (many types) into one line naming the file."""
+    try:
+        yield
+    except InputError:
+        raise
+    except Exception as exc:
+        raise InputError(f"{source}: cannot read the GRIB file, corrupted or truncated ({exc})") from None
 
 
 def _eccodes(source: str):
@@ -133,7 +145,7 @@ def _headers(path: Path, source: str) -> tuple[list[_Message], set[str]]:
 def _read_headers(path: str, source: str) -> tuple[list[_Message], set[str]]:
     eccodes = _eccodes(source)
     messages, names, units_seen = [], set(), {}
-    try:
+    with _damaged(source):
         with open(path, "rb") as stream:
             for k in range(10**7):
                 handle = eccodes.codes_grib_new_from_file(stream, headers_only=True)
@@ -144,10 +156,6 @@ def _read_headers(path: str, source: str) -> tuple[list[_Message], set[str]]:
                         messages.append(message)
                 finally:
                     eccodes.codes_release(handle)
-    except InputError:
-        raise
-    except Exception as exc:  # ecCodes raises many types for a damaged file
-        raise InputError(f"{source}: cannot read the GRIB file, corrupted or truncated ({exc})") from None
     if not names:
         raise InputError(f"{source}: holds no GRIB message")
     return messages, names
@@ -185,7 +193,7 @@ def _site_values(path: Path, source: str, chosen: list[_Message], latitude: floa
     """Return each chosen message's value at the site (bilinear) and the grid's words."""
     eccodes = _eccodes(source)
     values, geometry, cells, corners = [], None, None, None
-    try:
+    with _damaged(source):
         with open(path, "rb") as stream:
             for message in chosen:
                 stream.seek(message.offset)
@@ -204,10 +212,6 @@ def _site_values(path: Path, source: str, chosen: list[_Message], latitude: floa
                     values.append(float(np.dot(_values(eccodes, handle)[corners[0]], corners[1])))
                 finally:
                     eccodes.codes_release(handle)
-    except InputError:
-        raise
-    except Exception as exc:  # ecCodes raises many types for a damaged file
-        raise InputError(f"{source}: cannot read the GRIB file, corrupted or truncated ({exc})") from None
     return values, grid_words(lat, lon, cells)
 
 
